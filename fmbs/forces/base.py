@@ -1,0 +1,107 @@
+"""Common machinery of the force-element families.
+
+A family holds all elements of one type as arrays and evaluates them in one numba kernel
+(DESIGN.md, decision 2; STYLE.md, practice 8). The kernel signature is shared:
+
+    kernel(<family arrays>, marker_body, P, A, V, W, r, R, fvals, lam, f, ch)
+
+with the marker states (P: origin, A: axes R_WM, V: velocity, W: angular velocity, all world;
+``joints/primitives.marker_states``), body CoM positions r and rotations R_WB, ``fvals`` the values of all time functions at t (n × 3: f, f', f''), ``lam`` all
+Lagrange multipliers of the joints (so forces may depend on reactions, seed 002 eq. 2), ``f``
+the generalised forces (n_bodies × 6: F_W, τ_B) to add to, and ``ch`` (n_elements × n_channels)
+the element outputs.
+"""
+
+import numpy as np
+
+from ..timefn import as_time_function
+
+
+def check_number(name, label, value, *, positive=False, nonnegative=False):
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: `{label}` must be a number, got {value!r}.") from None
+    if not np.isfinite(x):
+        raise ValueError(f"{name}: `{label}` must be finite, got {x}.")
+    if positive and not x > 0:
+        raise ValueError(f"{name}: `{label}` must be > 0, got {x}.")
+    if nonnegative and x < 0:
+        raise ValueError(f"{name}: `{label}` must be ≥ 0, got {x}.")
+    return x
+
+
+def check_table(name, label, table):
+    """A (x, y) table with strictly increasing x, ≥ 2 points, finite values."""
+    if table is None:
+        return None
+    try:
+        x, y = (np.asarray(a, dtype=float) for a in table)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: `{label}` must be a pair (x, y) of arrays.") from None
+    if x.ndim != 1 or x.shape != y.shape or x.size < 2:
+        raise ValueError(f"{name}: `{label}` needs x and y of equal length ≥ 2.")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+        raise ValueError(f"{name}: `{label}` has non-finite values.")
+    if np.any(np.diff(x) <= 0):
+        i = int(np.argmax(np.diff(x) <= 0))
+        raise ValueError(f"{name}: `{label}` x values must increase strictly "
+                         f"(x[{i}] = {x[i]} ≥ x[{i + 1}] = {x[i + 1]}).")
+    return x, y
+
+
+class TablePack:
+    """Many 1-D tables concatenated: element k uses x[o[k]:o[k+1]] (empty if none)."""
+
+    def __init__(self, tables):
+        xs, ys, off = [], [], [0]
+        for t in tables:
+            if t is not None:
+                xs.append(t[0])
+                ys.append(t[1])
+                off.append(off[-1] + len(t[0]))
+            else:
+                off.append(off[-1])
+        self.x = np.concatenate(xs) if xs else np.zeros(0)
+        self.y = np.concatenate(ys) if ys else np.zeros(0)
+        self.offsets = np.array(off, dtype=np.int64)
+
+
+def time_function_components(name, label, values):
+    """Three components, each a number or a time function."""
+    if isinstance(values, (list, tuple)) and len(values) == 3:
+        return [as_time_function(v, f"{name} {label}[{k}]") for k, v in enumerate(values)]
+    a = np.asarray(values, dtype=float) if not isinstance(values, (list, tuple)) else None
+    if a is not None and a.shape == (3,):
+        return [as_time_function(float(v), f"{name} {label}") for v in a]
+    raise ValueError(f"{name}: `{label}` must have 3 components (numbers or time functions).")
+
+
+class ForceFamily:
+    """Base class: subclasses set ``family``, ``channels`` and implement ``check``, ``pack`` and
+    ``evaluate``."""
+
+    family = ""
+    # per element: (channel suffix, unit, components)
+    channels: tuple = ()
+
+    def __init__(self, elements, marker_id, register_time_function, joint_rows):
+        self.elements = list(elements)
+        self.names = [e.name for e in self.elements]
+        self.n = len(self.elements)
+        self.n_channels = sum(max(1, len(c[2])) for c in self.channels)
+        self.pack(marker_id, register_time_function, joint_rows)
+
+    @staticmethod
+    def check(name, params):
+        raise NotImplementedError
+
+    def pack(self, marker_id, register_time_function, joint_rows):
+        raise NotImplementedError
+
+    def evaluate(self, t, mb, P, A, V, W, r, R, fvals, lam, f, ch):
+        raise NotImplementedError
+
+    def marker_ids(self, marker_id, k):
+        """System marker indices of the k-th marker of every element."""
+        return np.array([marker_id(e.markers[k]) for e in self.elements], dtype=np.int64)

@@ -1,0 +1,282 @@
+"""DAE forms of the multibody equations for the general integrator (fmbs/integrate).
+
+Both forms are residuals F(t, y, y') = 0 (seed 002 eq. 1–4; Hairer & Wanner, *Solving ODEs II*,
+§VII.1 and §VII.2):
+
+``index1`` — acceleration-level constraints (seed 002 eq. 4)::
+
+    q' − H(q) v = 0,   M v' − f(t, q, v, λ) + Gᵀλ = 0,   G v' − γ = 0,
+
+with drift removed by projecting q onto Φ = 0 (and the quaternions onto |e| = 1) and v onto
+G v + Φ_t = 0 after every accepted step (Eich 1993; Hairer & Wanner §VII.2).
+
+``ggl`` — stabilised index-2 (Gear, Gupta & Leimkuhler 1985)::
+
+    q' − H(q)(v − Gᵀμ) − E μ_e = 0,   M v' − f + Gᵀλ = 0,
+    G v + Φ_t = 0,   Φ(q, t) = 0,   ½(|e_b|² − 1) = 0,
+
+where the quaternion-norm rows E (per body e_b μ_e,b) have their own multipliers μ_e. The
+correction directions H Gᵀ and E make the position-level constraint Jacobian times the
+correction nonsingular (block-triangular: Φ_q H Gᵀ = G Gᵀ and eᵀL(e) = 0), which is what the
+GGL stabilisation needs; in exact arithmetic μ = 0.
+
+With ``accelerations=True`` the accelerations a = v' are extra algebraic unknowns
+(v' − a = 0, M a − f + Gᵀλ = 0), so they — and with ``multipliers=True`` the multipliers —
+can enter the error test (seed 002, conclusion 8: careless acceleration error control corrupts
+recovered stresses). In the GGL form λ, μ (and a) are index-2 variables: they are excluded from
+the error test or, when included, their error is scaled by h.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from numba import njit
+
+from .assembly import apply_increment
+from .rotations import quaternion_rate_matrix
+
+FORMULATIONS = ("ggl", "index1")
+PROJECTION_MAX_ITER = 3
+
+
+@njit(cache=True)
+def _assemble(ggl, q, v, a, lam, mu, mue, yp_q, yp_v, with_acc, keep, phi, G, phit, gamma,
+              f, mass, J, out, o_v, o_a, o_lam, o_mu, o_mue):
+    """Fill the residual of either form (see the module docstring) from the kernels' output."""
+    nb = mass.size
+    nv = 6 * nb
+    m = keep.size
+    # dynamics: M a − f + Gᵀλ  (rows o_a if accelerations are unknowns, else o_v)
+    o_dyn = o_a if with_acc else o_v
+    for b in range(nb):
+        for k in range(3):
+            out[o_dyn + 6 * b + k] = mass[b] * a[6 * b + k] - f[6 * b + k]
+        for k in range(3):
+            acc = 0.0
+            for c in range(3):
+                acc += J[b, k, c] * a[6 * b + 3 + c]
+            out[o_dyn + 6 * b + 3 + k] = acc - f[6 * b + 3 + k]
+    for r in range(m):
+        row = keep[r]
+        lr = lam[r]
+        if lr != 0.0:
+            for c in range(nv):
+                out[o_dyn + c] += G[row, c] * lr
+    if with_acc:
+        for c in range(nv):
+            out[o_v + c] = yp_v[c] - a[c]
+    # kinematics: q' − H(q)(v − Gᵀμ) [− e μ_e]
+    vs = v.copy()
+    if ggl:
+        for r in range(m):
+            row = keep[r]
+            mr = mu[r]
+            if mr != 0.0:
+                for c in range(nv):
+                    vs[c] -= G[row, c] * mr
+    for b in range(nb):
+        for k in range(3):
+            out[7 * b + k] = yp_q[7 * b + k] - vs[6 * b + k]
+        L = quaternion_rate_matrix(q[7 * b + 3:7 * b + 7])
+        for k in range(4):
+            h = 0.5 * (L[k, 0] * vs[6 * b + 3] + L[k, 1] * vs[6 * b + 4]
+                       + L[k, 2] * vs[6 * b + 5])
+            out[7 * b + 3 + k] = yp_q[7 * b + 3 + k] - h
+            if ggl:
+                out[7 * b + 3 + k] -= q[7 * b + 3 + k] * mue[b]
+    # constraints
+    for r in range(m):
+        row = keep[r]
+        acc = 0.0
+        if ggl:
+            for c in range(nv):
+                acc += G[row, c] * v[c]
+            out[o_lam + r] = acc + phit[row]
+            out[o_mu + r] = phi[row]
+        else:
+            for c in range(nv):
+                acc += G[row, c] * a[c]
+            out[o_lam + r] = acc - gamma[row]
+    if ggl:
+        for b in range(nb):
+            e2 = 0.0
+            for k in range(4):
+                e2 += q[7 * b + 3 + k] ** 2
+            out[o_mue + b] = 0.5 * (e2 - 1.0)
+
+
+@dataclass
+class Layout:
+    nq: int
+    nv: int
+    m: int
+    nb: int
+    formulation: str
+    accelerations: bool
+
+    @property
+    def sl_q(self):
+        return slice(0, self.nq)
+
+    @property
+    def sl_v(self):
+        return slice(self.nq, self.nq + self.nv)
+
+    @property
+    def sl_a(self):
+        s = self.nq + self.nv
+        return slice(s, s + (self.nv if self.accelerations else 0))
+
+    @property
+    def sl_lam(self):
+        s = self.sl_a.stop
+        return slice(s, s + self.m)
+
+    @property
+    def sl_mu(self):
+        s = self.sl_lam.stop
+        return slice(s, s + (self.m if self.formulation == "ggl" else 0))
+
+    @property
+    def sl_mue(self):
+        s = self.sl_mu.stop
+        return slice(s, s + (self.nb if self.formulation == "ggl" else 0))
+
+    @property
+    def n(self):
+        return self.sl_mue.stop
+
+
+class MultibodyDAE:
+    """The residual of one formulation of a ``System`` plus what the integrator needs."""
+
+    def __init__(self, system, formulation="ggl", *, accelerations=False, multipliers=False,
+                 project_tol=1e-12):
+        if formulation not in FORMULATIONS:
+            raise ValueError(f"`formulation` must be one of {FORMULATIONS}, got "
+                             f"{formulation!r}.")
+        if system.q0 is None:
+            raise ValueError("the system was finalized with assemble=False; it has no "
+                             "consistent initial state. Pass q0 and v0 explicitly.")
+        self.system = system
+        self.formulation = formulation
+        self.L = Layout(system.nq, system.nv, system.n_constraints, system.n_bodies,
+                        formulation, accelerations)
+        self.accelerations = accelerations
+        self.multipliers = multipliers
+        self.project_tol = project_tol
+        self._lam_full = np.zeros(system.n_rows_full)
+        self.n_projections = 0
+
+    # -------------------------------------------------------------- integrator data
+    def error_scale(self):
+        L = self.L
+        s = np.zeros(L.n)
+        s[L.sl_q] = 1.0
+        s[L.sl_v] = 1.0
+        if self.accelerations:
+            s[L.sl_a] = 1.0
+        if self.multipliers:
+            s[L.sl_lam] = 1.0
+        return s
+
+    def index2_mask(self):
+        L = self.L
+        mask = np.zeros(L.n, dtype=bool)
+        if self.formulation == "ggl":
+            mask[L.sl_a] = True
+            mask[L.sl_lam] = True
+            mask[L.sl_mu] = True
+            mask[L.sl_mue] = True
+        return mask
+
+    def component_names(self):
+        names = self.system.coordinate_names()
+        out = [f"q[{n}]" for n in names["q"]] + [f"v[{n}]" for n in names["v"]]
+        if self.accelerations:
+            out += [f"a[{n}]" for n in names["v"]]
+        out += [f"lambda[{n}]" for n in names["lam"]]
+        if self.formulation == "ggl":
+            out += [f"mu[{n}]" for n in names["lam"]]
+            out += [f"mu_norm[{b}]" for b in self.system.body_names]
+        return out
+
+    def initial_values(self, q0=None, v0=None, t0=0.0):
+        """Consistent y0, y'0 from (q0, v0) (default: the assembled state of the system)."""
+        sys_ = self.system
+        q0 = sys_.q0 if q0 is None else np.asarray(q0, dtype=float)
+        v0 = sys_.v0 if v0 is None else np.asarray(v0, dtype=float)
+        if q0.shape != (sys_.nq,) or v0.shape != (sys_.nv,):
+            raise ValueError(f"`q0` must have shape ({sys_.nq},) and `v0` ({sys_.nv},).")
+        a0, lam0 = sys_.accelerations(t0, q0, v0)
+        L = self.L
+        y0 = np.zeros(L.n)
+        yp0 = np.zeros(L.n)
+        y0[L.sl_q] = q0
+        y0[L.sl_v] = v0
+        y0[L.sl_lam] = lam0
+        yp0[L.sl_q] = sys_.kinematic_rates(q0, v0)
+        yp0[L.sl_v] = a0
+        if self.accelerations:
+            y0[L.sl_a] = a0
+        return y0, yp0
+
+    def unpack(self, y):
+        L = self.L
+        return y[L.sl_q], y[L.sl_v], y[L.sl_lam]
+
+    # -------------------------------------------------------------- residual
+    def residual(self, t, y, yp):
+        sys_ = self.system
+        L = self.L
+        q = y[L.sl_q]
+        v = y[L.sl_v]
+        lam = y[L.sl_lam]
+        sys_._kinematics(q, v)
+        sys_._constraints_full(t)
+        if sys_.families:
+            lam_full = self._lam_full
+            lam_full[sys_.keep_rows] = lam
+        else:
+            lam_full = self._lam_full
+        f = sys_._forces_kinematics_done(t, lam_full)
+        out = np.empty(L.n)
+        a = y[L.sl_a] if self.accelerations else yp[L.sl_v]
+        ggl = self.formulation == "ggl"
+        _assemble(ggl, q, v, a, lam, y[L.sl_mu], y[L.sl_mue], yp[L.sl_q], yp[L.sl_v],
+                  self.accelerations, sys_.keep_rows, sys_._phi, sys_._G, sys_._phit,
+                  sys_._gamma, f, sys_.mass, sys_.J, out, L.sl_v.start, L.sl_a.start,
+                  L.sl_lam.start, L.sl_mu.start, L.sl_mue.start)
+        return out
+
+    # -------------------------------------------------------------- projection (index-1)
+    def project(self, t, y, yp):
+        """Project q onto Φ = 0, |e| = 1 and v onto G v + Φ_t = 0 (index-1 drift removal)."""
+        sys_ = self.system
+        L = self.L
+        y = y.copy()
+        yp = yp.copy()
+        q = y[L.sl_q].copy()
+        v = y[L.sl_v].copy()
+        e = q.reshape(-1, 7)[:, 3:]
+        e /= np.linalg.norm(e, axis=1)[:, None]
+        if L.m:
+            for _ in range(PROJECTION_MAX_ITER):
+                phi, G, _, _ = sys_.constraint_terms(t, q, v)
+                if np.abs(phi).max() <= self.project_tol:
+                    break
+                dx = -G.T @ np.linalg.solve(G @ G.T, phi)
+                q = apply_increment(q, dx)
+            phi, G, phit, _ = sys_.constraint_terms(t, q, v)
+            mi = np.empty(sys_.nv)
+            for b in range(sys_.n_bodies):
+                mi[6 * b:6 * b + 3] = 1.0 / sys_.mass[b]
+                mi[6 * b + 3:6 * b + 6] = 1.0 / np.diag(sys_.J[b])
+            res = G @ v + phit
+            v = v - mi * (G.T @ np.linalg.solve((G * mi) @ G.T, res))
+        y[L.sl_q] = q
+        y[L.sl_v] = v
+        yp[L.sl_q] = sys_.kinematic_rates(q, v)
+        self.n_projections += 1
+        return y, yp

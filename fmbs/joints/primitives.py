@@ -1,0 +1,143 @@
+"""Primitive constraint equations and their batched kernel.
+
+Every joint is a set of primitive scalar equations between a marker i (on body I) and a marker j
+(on body J), after Haug, *Computer-Aided Kinematics and Dynamics of Mechanical Systems* (1989),
+§9.2 (dot-1, dot-2 and coincidence constraints):
+
+- ``DOT1``: a_i · b_j = 0, an axis of marker i perpendicular to an axis of marker j;
+- ``DOT2``: a_i · d − f(t) = 0 with d = p_j − p_i, marker j's origin in a plane of marker i
+  (three of them with a = x_i, y_i, z_i make the point coincidence, so the multipliers of a
+  spherical joint are the reaction force components in marker i axes);
+- ``ANGLE``: sin(θ − f(t)) = 0 with θ the rotation of x_j about z_i measured from x_i.
+
+For each row the kernel returns Φ, the velocity Jacobian G (Φ̇ = G v + Φ_t with v the body
+velocities: centre-of-mass velocity in world axes and body-fixed angular velocity), Φ_t, and
+γ with G v̇ = γ (the acceleration-level right-hand side, Haug eq. 6.3.1).
+
+One kernel evaluates all rows of a system; joint types (joints/library.py) only list rows.
+"""
+
+import numpy as np
+from numba import njit
+
+from ..vec3 import add, col3, cross, dot, matTvec, matvec, row3, scale, sub
+
+DOT1 = 0
+DOT2 = 1
+ANGLE = 2
+KIND_NAMES = ("dot1", "dot2", "angle")
+
+
+@njit(cache=True)
+def marker_states(marker_body, marker_s, marker_R, r, R, vel, w_B, P, A, S, V, W):
+    """World position P, axes A (R_WM), lever arm S = R s_B, velocity V and angular velocity W
+    of every marker (ground markers: fixed world frames)."""
+    for m in range(marker_body.size):
+        b = marker_body[m]
+        if b < 0:
+            for k in range(3):
+                P[m, k] = marker_s[m, k]
+                S[m, k] = 0.0
+                V[m, k] = 0.0
+                W[m, k] = 0.0
+                for c in range(3):
+                    A[m, k, c] = marker_R[m, k, c]
+            continue
+        s_W = matvec(R, b, row3(marker_s, m))
+        w_W = matvec(R, b, row3(w_B, b))
+        v_p = add(row3(vel, b), cross(w_W, s_W))
+        for k in range(3):
+            P[m, k] = r[b, k] + s_W[k]
+            S[m, k] = s_W[k]
+            V[m, k] = v_p[k]
+            W[m, k] = w_W[k]
+            for c in range(3):
+                A[m, k, c] = (R[b, k, 0] * marker_R[m, 0, c] + R[b, k, 1] * marker_R[m, 1, c]
+                              + R[b, k, 2] * marker_R[m, 2, c])
+
+
+@njit(inline="always")
+def _add_row(G, row, b, cv, cw_W, R):
+    if b >= 0:
+        c = 6 * b
+        cw_B = matTvec(R, b, cw_W)
+        for k in range(3):
+            G[row, c + k] += cv[k]
+            G[row, c + 3 + k] += cw_B[k]
+
+
+@njit(cache=True)
+def evaluate_rows(kind, mi, mj, ai, bj, drv, marker_body, P, A, S, V, W, R, fvals,
+                  phi, G, phit, gamma):
+    """Fill Φ, G, Φ_t, γ for every primitive row from the marker states.
+
+    ``kind, mi, mj, ai, bj, drv`` are per-row arrays (marker indices, axis numbers 0/1/2 of
+    marker i and j, driver index into ``fvals`` (n_drv × 3: f, f', f'') or −1).
+    """
+    G[:, :] = 0.0
+    zero = (0.0, 0.0, 0.0)
+    for row in range(kind.size):
+        i = mi[row]
+        j = mj[row]
+        b_i = marker_body[i]
+        b_j = marker_body[j]
+        w_i = row3(W, i)
+        w_j = row3(W, j)
+        f = 0.0
+        fd = 0.0
+        fdd = 0.0
+        if drv[row] >= 0:
+            f = fvals[drv[row], 0]
+            fd = fvals[drv[row], 1]
+            fdd = fvals[drv[row], 2]
+        k = kind[row]
+        if k == DOT1:
+            a = col3(A, i, ai[row])
+            b = col3(A, j, bj[row])
+            axb = cross(a, b)
+            phi[row] = dot(a, b)
+            _add_row(G, row, b_i, zero, axb, R)
+            _add_row(G, row, b_j, zero, scale(-1.0, axb), R)
+            wa = cross(w_i, a)
+            wb = cross(w_j, b)
+            phit[row] = 0.0
+            gamma[row] = -(dot(cross(w_i, wa), b) + 2.0 * dot(wa, wb) + dot(a, cross(w_j, wb)))
+        elif k == DOT2:
+            a = col3(A, i, ai[row])
+            s_i = row3(S, i)
+            s_j = row3(S, j)
+            d = sub(row3(P, j), row3(P, i))
+            phi[row] = dot(a, d) - f
+            _add_row(G, row, b_i, scale(-1.0, a), cross(a, add(d, s_i)), R)
+            _add_row(G, row, b_j, a, cross(s_j, a), R)
+            phit[row] = -fd
+            wa = cross(w_i, a)
+            dd = sub(row3(V, j), row3(V, i))
+            acc_d = sub(cross(w_j, cross(w_j, s_j)), cross(w_i, cross(w_i, s_i)))
+            gamma[row] = -(dot(cross(w_i, wa), d) + 2.0 * dot(wa, dd) + dot(a, acc_d)) + fdd
+        else:  # ANGLE about z_i: sin(θ − f) = s cos f − c sin f, s = y_i·x_j, c = x_i·x_j
+            xi = col3(A, i, 0)
+            yi = col3(A, i, 1)
+            xj = col3(A, j, 0)
+            s = dot(yi, xj)
+            c = dot(xi, xj)
+            cf = np.cos(f)
+            sf = np.sin(f)
+            phi[row] = s * cf - c * sf
+            ys = cross(yi, xj)  # ds/dw_i (world); ds/dw_j = −ys
+            xs = cross(xi, xj)
+            cw = sub(scale(cf, ys), scale(sf, xs))
+            _add_row(G, row, b_i, zero, cw, R)
+            _add_row(G, row, b_j, zero, scale(-1.0, cw), R)
+            wij = sub(w_i, w_j)
+            s_dot = dot(wij, ys)
+            c_dot = dot(wij, xs)
+            wy = cross(w_i, yi)
+            wx = cross(w_i, xi)
+            wxj = cross(w_j, xj)
+            quad_s = dot(cross(w_i, wy), xj) + 2.0 * dot(wy, wxj) + dot(yi, cross(w_j, wxj))
+            quad_c = dot(cross(w_i, wx), xj) + 2.0 * dot(wx, wxj) + dot(xi, cross(w_j, wxj))
+            cos_err = s * sf + c * cf
+            phit[row] = -fd * cos_err
+            gamma[row] = (-(cf * quad_s - sf * quad_c) + 2.0 * fd * (s_dot * sf + c_dot * cf)
+                          + fdd * cos_err + fd * fd * phi[row])

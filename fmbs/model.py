@@ -1,0 +1,430 @@
+"""The user-facing model: bodies, markers, joints, drivers and force elements.
+
+A ``Model`` is a plain description built in a Python script; it holds no state. ``finalize()``
+checks it and compiles it into a ``System`` of flat arrays and batched kernels (DESIGN.md,
+decision 1; Drake's ``MultibodyPlant::Finalize`` is the example to follow).
+
+Units are SI. Positions of markers are given in the body frame, whose origin need not be the
+centre of mass (``com``). Initial poses are world quantities of the body frame; ``finalize``
+assembles them to satisfy the joints (see assembly.py).
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import timefn
+from .joints.library import JOINT_COORDINATES, JOINT_ROWS
+from .rotations import quaternion_from_matrix, rotation_matrix
+
+
+def _vector(value, name, n=3):
+    a = np.asarray(value, dtype=float)
+    if a.shape != (n,):
+        raise ValueError(f"{name}: expected {n} numbers, got shape {a.shape}.")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: values must be finite, got {a}.")
+    return a
+
+
+def _orientation(value, name):
+    """A rotation matrix from a 3×3 matrix or a quaternion (w, x, y, z)."""
+    a = np.asarray(value, dtype=float)
+    if a.shape == (4,):
+        if not np.all(np.isfinite(a)) or np.linalg.norm(a) < 1e-12:
+            raise ValueError(f"{name}: quaternion must be finite and non-zero.")
+        return rotation_matrix(a / np.linalg.norm(a))
+    if a.shape != (3, 3) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: expected a 3×3 rotation matrix or a quaternion (w, x, y, z).")
+    if np.abs(a @ a.T - np.eye(3)).max() > 1e-6 or np.linalg.det(a) < 0:
+        raise ValueError(f"{name}: not a proper rotation matrix (RᵀR ≠ I or det R < 0).")
+    # re-orthonormalise small round-off
+    u, _, vt = np.linalg.svd(a)
+    return u @ vt
+
+
+@dataclass(eq=False)
+class Marker:
+    """A frame fixed on a body: origin ``position`` and axes ``orientation`` (R_BM) in the body
+    frame."""
+
+    name: str
+    body: Body
+    position: np.ndarray
+    orientation: np.ndarray
+
+    @property
+    def path(self):
+        return f"{self.body.name}.{self.name}"
+
+    def __repr__(self):
+        return f"Marker('{self.path}')"
+
+
+@dataclass(eq=False)
+class Body:
+    """A rigid body. ``inertia`` is about the centre of mass in body axes (3×3 or its 3 diagonal
+    entries), ``com`` the centre of mass in the body frame. Initial pose and velocity refer to the
+    body frame: ``position`` of its origin and ``orientation`` R_WB in world axes, ``velocity`` of
+    its origin and ``angular_velocity`` in world axes."""
+
+    name: str
+    mass: float
+    inertia: np.ndarray
+    com: np.ndarray
+    position: np.ndarray
+    orientation: np.ndarray
+    velocity: np.ndarray
+    angular_velocity: np.ndarray
+    free: bool = False
+    markers: dict = field(default_factory=dict)
+    model: Model | None = None
+
+    @property
+    def is_ground(self):
+        return False
+
+    def add_marker(self, name, position=(0.0, 0.0, 0.0), orientation=None, *, z_axis=None,
+                   x_axis=None):
+        """Add a marker; its axes are ``orientation`` (R_BM), or built from ``z_axis`` (and
+        optionally ``x_axis``), or the body axes."""
+        if not isinstance(name, str) or not name or "." in name:
+            raise ValueError(f"body '{self.name}': marker name must be a non-empty string "
+                             f"without '.', got {name!r}.")
+        if name in self.markers:
+            raise ValueError(f"body '{self.name}': duplicate marker '{name}'.")
+        label = f"marker '{self.name}.{name}'"
+        if orientation is not None and (z_axis is not None or x_axis is not None):
+            raise ValueError(f"{label}: give `orientation` or `z_axis`/`x_axis`, not both.")
+        if z_axis is not None or x_axis is not None:
+            from .rotations import frame_from_axes
+
+            A = frame_from_axes(z=z_axis, x=x_axis)
+        elif orientation is not None:
+            A = _orientation(orientation, f"{label} orientation")
+        else:
+            A = np.eye(3)
+        m = Marker(name, self, _vector(position, f"{label} position"), A)
+        self.markers[name] = m
+        return m
+
+    def marker(self, name):
+        try:
+            return self.markers[name]
+        except KeyError:
+            close = difflib.get_close_matches(name, list(self.markers), n=3)
+            hint = f" Did you mean {close}?" if close else ""
+            raise KeyError(f"body '{self.name}' has no marker '{name}'.{hint}") from None
+
+    def __repr__(self):
+        return f"Body('{self.name}', mass={self.mass})"
+
+
+class Ground(Body):
+    """The inertial frame. Its markers are world frames."""
+
+    def __init__(self, model):
+        super().__init__("ground", np.inf, np.zeros((3, 3)), np.zeros(3), np.zeros(3), np.eye(3),
+                         np.zeros(3), np.zeros(3), model=model)
+
+    @property
+    def is_ground(self):
+        return True
+
+    def __repr__(self):
+        return "Ground()"
+
+
+@dataclass(eq=False)
+class Joint:
+    name: str
+    kind: str
+    marker_i: Marker
+    marker_j: Marker
+
+    @property
+    def rows(self):
+        return JOINT_ROWS[self.kind]
+
+
+@dataclass(eq=False)
+class Driver:
+    """A rheonomic constraint: a joint coordinate or a marker-relative motion as f(t)."""
+
+    name: str
+    kind: str  # "angle" or "distance"
+    marker_i: Marker
+    marker_j: Marker
+    axis: int
+    function: timefn.TimeFunction
+
+
+@dataclass(eq=False)
+class ForceElement:
+    """A force element of one family (forces/*.py) with its parameters."""
+
+    name: str
+    family: str
+    markers: tuple
+    params: dict
+
+
+class Model:
+    """A multibody model under construction.
+
+    Parameters
+    ----------
+    name : str
+    gravity : 3 numbers, m/s². Required (use (0, 0, 0) for none): the global frame has z up,
+        so standard gravity is (0, 0, -9.81).
+    """
+
+    def __init__(self, name, *, gravity):
+        self.name = str(name)
+        self.gravity = _vector(gravity, "gravity")
+        self.ground = Ground(self)
+        self.bodies = {}
+        self.joints = {}
+        self.drivers = {}
+        self.forces = {}
+        self._element_names = set()
+
+    # ----------------------------------------------------------------- bodies and markers
+    def add_body(self, name, *, mass, inertia, com=(0.0, 0.0, 0.0), position=(0.0, 0.0, 0.0),
+                 orientation=None, velocity=(0.0, 0.0, 0.0), angular_velocity=(0.0, 0.0, 0.0),
+                 free=False):
+        """Add a rigid body (see ``Body``). ``free=True`` allows a body without any connection."""
+        if not isinstance(name, str) or not name or "." in name or "/" in name:
+            raise ValueError(f"body name must be a non-empty string without '.' or '/', "
+                             f"got {name!r}.")
+        if name in self.bodies or name == "ground":
+            raise ValueError(f"duplicate body name '{name}'.")
+        label = f"body '{name}'"
+        inertia = np.asarray(inertia, dtype=float)
+        if inertia.shape == (3,):
+            inertia = np.diag(inertia)
+        if inertia.shape != (3, 3):
+            raise ValueError(f"{label}: inertia must be 3×3 or 3 diagonal values, got shape "
+                             f"{inertia.shape}.")
+        R = np.eye(3) if orientation is None else _orientation(orientation, f"{label} orientation")
+        try:
+            mass = float(mass)
+        except (TypeError, ValueError):
+            raise TypeError(f"{label}: mass must be a number, got {mass!r}.") from None
+        b = Body(name, mass, inertia, _vector(com, f"{label} com"),
+                 _vector(position, f"{label} position"), R,
+                 _vector(velocity, f"{label} velocity"),
+                 _vector(angular_velocity, f"{label} angular_velocity"), bool(free), model=self)
+        self.bodies[name] = b
+        return b
+
+    def body(self, name):
+        if name == "ground":
+            return self.ground
+        try:
+            return self.bodies[name]
+        except KeyError:
+            close = difflib.get_close_matches(name, list(self.bodies), n=3)
+            hint = f" Did you mean {close}?" if close else ""
+            raise KeyError(f"model '{self.name}' has no body '{name}'.{hint}") from None
+
+    def _marker(self, m, where):
+        """Resolve a Marker object or a 'body.marker' path."""
+        if isinstance(m, Marker):
+            if m.body.model is not self:
+                raise ValueError(f"{where}: marker '{m.path}' belongs to another model.")
+            return m
+        if isinstance(m, str):
+            if "." not in m:
+                raise ValueError(f"{where}: marker reference must be 'body.marker', got '{m}'.")
+            bname, mname = m.split(".", 1)
+            try:
+                return self.body(bname).marker(mname)
+            except KeyError as exc:
+                raise ValueError(f"{where}: unknown marker '{m}': {exc.args[0]}") from None
+        raise TypeError(f"{where}: expected a Marker or 'body.marker', got {type(m).__name__}.")
+
+    def _new_element(self, name):
+        if not isinstance(name, str) or not name or "/" in name:
+            raise ValueError(f"element name must be a non-empty string without '/', got {name!r}.")
+        if name in self._element_names:
+            raise ValueError(f"duplicate element name '{name}' (joints, drivers and force "
+                             f"elements share one name space).")
+        self._element_names.add(name)
+
+    # ----------------------------------------------------------------- joints
+    def add_joint(self, kind, name, marker_i, marker_j):
+        """Add a joint of ``kind`` (fixed, revolute, spherical, universal, cylindrical, prismatic,
+        planar) between marker i (base) and marker j (follower); see joints/library.py."""
+        if kind not in JOINT_ROWS:
+            raise ValueError(f"joint '{name}': unknown kind '{kind}'; choose from "
+                             f"{sorted(JOINT_ROWS)}.")
+        mi = self._marker(marker_i, f"joint '{name}'")
+        mj = self._marker(marker_j, f"joint '{name}'")
+        if mi.body is mj.body:
+            raise ValueError(f"joint '{name}': both markers are on body '{mi.body.name}'.")
+        self._new_element(name)
+        j = Joint(name, kind, mi, mj)
+        self.joints[name] = j
+        return j
+
+    def add_fixed(self, name, marker_i, marker_j):
+        return self.add_joint("fixed", name, marker_i, marker_j)
+
+    def add_revolute(self, name, marker_i, marker_j):
+        """Revolute joint about the common z-axis of the two markers."""
+        return self.add_joint("revolute", name, marker_i, marker_j)
+
+    def add_spherical(self, name, marker_i, marker_j):
+        return self.add_joint("spherical", name, marker_i, marker_j)
+
+    def add_universal(self, name, marker_i, marker_j):
+        """Universal joint with cross axes z_i (on body I) and z_j (on body J), perpendicular."""
+        return self.add_joint("universal", name, marker_i, marker_j)
+
+    def add_cylindrical(self, name, marker_i, marker_j):
+        return self.add_joint("cylindrical", name, marker_i, marker_j)
+
+    def add_prismatic(self, name, marker_i, marker_j):
+        """Prismatic joint sliding along the z-axis of marker i."""
+        return self.add_joint("prismatic", name, marker_i, marker_j)
+
+    def add_planar(self, name, marker_i, marker_j):
+        """Marker j's origin moves in the x–y plane of marker i, with z_j parallel to z_i."""
+        return self.add_joint("planar", name, marker_i, marker_j)
+
+    # ----------------------------------------------------------------- drivers
+    def add_joint_driver(self, name, joint, coordinate, function):
+        """Prescribe a joint coordinate (``"angle"`` of a revolute or cylindrical joint, rad;
+        ``"distance"`` along a prismatic or cylindrical joint, m) as a function of time."""
+        if isinstance(joint, str):
+            if joint not in self.joints:
+                raise ValueError(f"driver '{name}': unknown joint '{joint}'.")
+            joint = self.joints[joint]
+        coords = JOINT_COORDINATES.get(joint.kind, {})
+        if coordinate not in coords:
+            raise ValueError(f"driver '{name}': a {joint.kind} joint has no coordinate "
+                             f"'{coordinate}' to drive (it has {sorted(coords) or 'none'}).")
+        kind, axis = coords[coordinate]
+        f = timefn.as_time_function(function, f"driver '{name}' function")
+        self._new_element(name)
+        d = Driver(name, kind, joint.marker_i, joint.marker_j, axis, f)
+        self.drivers[name] = d
+        return d
+
+    def add_motion(self, name, marker_i, marker_j, *, x=None, y=None, z=None, angle_z=None):
+        """Prescribe the motion of marker j relative to marker i: its origin's coordinates along
+        the axes of marker i (m) and/or the rotation angle of x_j about z_i (rad). Each given
+        coordinate adds one driving constraint named ``<name>.x`` etc."""
+        mi = self._marker(marker_i, f"motion '{name}'")
+        mj = self._marker(marker_j, f"motion '{name}'")
+        out = []
+        for axis, (label, f) in enumerate((("x", x), ("y", y), ("z", z))):
+            if f is not None:
+                full = f"{name}.{label}"
+                self._new_element(full)
+                d = Driver(full, "distance", mi, mj, axis,
+                           timefn.as_time_function(f, f"motion '{full}'"))
+                self.drivers[full] = d
+                out.append(d)
+        if angle_z is not None:
+            full = f"{name}.angle_z"
+            self._new_element(full)
+            d = Driver(full, "angle", mi, mj, 2,
+                       timefn.as_time_function(angle_z, f"motion '{full}'"))
+            self.drivers[full] = d
+            out.append(d)
+        if not out:
+            raise ValueError(f"motion '{name}': give at least one of x, y, z, angle_z.")
+        return out
+
+    # ----------------------------------------------------------------- force elements
+    def _add_force(self, family, name, markers, params):
+        ms = tuple(self._marker(m, f"{family} '{name}'") for m in markers)
+        if len(ms) == 2 and ms[0].body is ms[1].body:
+            raise ValueError(f"{family} '{name}': both markers are on body '{ms[0].body.name}'.")
+        self._new_element(name)
+        from .forces import FAMILIES
+
+        FAMILIES[family].check(name, params)
+        el = ForceElement(name, family, ms, params)
+        self.forces[name] = el
+        return el
+
+    def add_spring_damper(self, name, marker_i, marker_j, *, stiffness=0.0, damping=0.0,
+                          free_length, preload=0.0, force_table=None, damping_table=None):
+        """Point-to-point spring–damper. Tension force along the line i→j:
+        F = k (l − l0) + c l̇ + F0 + F_table(l − l0) + F_c,table(l̇) [N], with optional tables
+        given as (x, F) pairs, interpolated linearly and extrapolated with the end slopes."""
+        return self._add_force("spring_damper", name, (marker_i, marker_j), dict(
+            stiffness=stiffness, damping=damping, free_length=free_length, preload=preload,
+            force_table=force_table, damping_table=damping_table))
+
+    def add_bushing(self, name, marker_i, marker_j, *, stiffness, damping, preload=None):
+        """Frame-to-frame bushing: the wrench on body J in marker i axes is
+        −(K x + D ẋ + W0) with x = (translation of marker j in marker i axes, rotation vector of
+        R_ij). ``stiffness``/``damping`` are 6×6 matrices or 6 diagonal values (N/m, N m/rad,
+        N s/m, N m s/rad); see ``fmbs.forces.bushing.trailing_arm_matrix`` for seed 003 §5.3."""
+        return self._add_force("bushing", name, (marker_i, marker_j), dict(
+            stiffness=stiffness, damping=damping, preload=preload))
+
+    def add_bump_stop(self, name, marker_i, marker_j, *, axis, clearance, stiffness,
+                      damping=0.0, two_sided=True, force_table=None):
+        """Stop acting along ``axis`` ('x', 'y', 'z') of marker i when marker j's origin moves
+        more than ``clearance`` [m] from marker i's origin (seed 003 §5.1: 12.5 mm lateral
+        secondary clearance). Contact force k·δ + c·δ̇ (never pulling), δ the penetration."""
+        return self._add_force("bump_stop", name, (marker_i, marker_j), dict(
+            axis=axis, clearance=clearance, stiffness=stiffness, damping=damping,
+            two_sided=two_sided, force_table=force_table))
+
+    def add_bilinear_damper(self, name, marker_i, marker_j, *, damping_low, damping_high,
+                            knee_velocity, rebound=None):
+        """Point-to-point damper with two slopes (seed 003 Fig. 20): c_low up to the knee
+        velocity, c_high beyond. ``rebound`` = (c_low, c_high, knee) for extension if it differs
+        from compression."""
+        return self._add_force("bilinear_damper", name, (marker_i, marker_j), dict(
+            damping_low=damping_low, damping_high=damping_high, knee_velocity=knee_velocity,
+            rebound=rebound))
+
+    def add_force(self, name, marker, *, force=(0.0, 0.0, 0.0), torque=(0.0, 0.0, 0.0),
+                  frame="world"):
+        """Applied force [N] at the marker origin and torque [N m]; each component a number or a
+        time function; ``frame`` "world" or "marker" (follows the marker's axes)."""
+        return self._add_force("applied", name, (marker,), dict(force=force, torque=torque,
+                                                                frame=frame))
+
+    def add_user_force(self, name, marker_i, marker_j, function, params=(), *, joint=None):
+        """Frame-to-frame force from a numba-compiled function
+        ``function(t, x, xd, lam, params) -> w`` with x, xd the relative displacement and
+        velocity as for the bushing, ``lam`` the multipliers of ``joint`` (its reaction,
+        zeros if no joint is given) and ``w`` the 6-vector wrench on body J in marker i axes."""
+        if joint is not None and not isinstance(joint, (str, Joint)):
+            raise TypeError(f"user force '{name}': `joint` must be a joint or its name.")
+        jname = joint.name if isinstance(joint, Joint) else joint
+        return self._add_force("user", name, (marker_i, marker_j), dict(
+            function=function, params=params, joint=jname))
+
+    # ----------------------------------------------------------------- finalize
+    def finalize(self, *, assemble=True, keep=(), tol=1e-10):
+        """Check the model and compile it to a ``System``.
+
+        ``keep`` lists bodies whose initial pose and velocity the assembly must keep exactly
+        (the independent coordinates); the others are moved as little as possible to satisfy the
+        joints and drivers at t = 0.
+        """
+        from .system import build_system
+
+        return build_system(self, assemble=assemble, keep=keep, tol=tol)
+
+
+def initial_body_state(body):
+    """(r_W of the CoM, quaternion, v_W of the CoM, w_B) from the user's body-frame data."""
+    R = body.orientation
+    c_W = R @ body.com
+    r = body.position + c_W
+    v = body.velocity + np.cross(body.angular_velocity, c_W)
+    w_B = R.T @ body.angular_velocity
+    return r, quaternion_from_matrix(R), v, w_B

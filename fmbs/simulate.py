@@ -1,0 +1,127 @@
+"""Time simulation of a System: the multibody DAE through the BDF integrator into Results.
+
+``simulate(system, t_end, ...)`` builds the residual of the chosen formulation
+(formulations.py), integrates it with the variable-order BDF (integrate/bdf.py), evaluates the
+output channels at every stored point and streams them to HDF5 when ``out`` is given, so a
+killed run keeps what it computed (DESIGN.md, decision 7).
+"""
+
+import time
+
+import numpy as np
+
+from .formulations import MultibodyDAE
+from .integrate import solve_dae
+from .outputs import OutputRecorder
+from .results import Results, ResultsWriter
+
+
+class SimulationError(RuntimeError):
+    """The integration failed; ``results`` holds everything computed up to the failure."""
+
+    def __init__(self, message, results):
+        super().__init__(message)
+        self.results = results
+
+
+def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None, v0=None,
+             t0=0.0, dt_out=None, accelerations=False, multipliers=False, out=None,
+             progress=False, max_step=np.inf, first_step=None, raise_on_failure=True):
+    """Integrate ``system`` from ``t0`` to ``t_end`` [s].
+
+    Parameters
+    ----------
+    formulation : "ggl" (stabilised index 2) or "index1" (acceleration level + projection).
+    rtol, atol : tolerances of the error test on positions and velocities.
+    q0, v0 : initial state (default: the consistent state assembled by finalize()).
+    dt_out : output interval [s]; None stores every accepted step.
+    accelerations, multipliers : include accelerations / multipliers in the error test.
+    out : path of an HDF5 file to stream the results to.
+    progress : show a progress bar (tqdm).
+
+    Returns ``Results``; on failure raises ``SimulationError`` (with the partial results)
+    unless ``raise_on_failure`` is False, in which case results.info["status"] == "failed".
+    """
+    if not np.isfinite(t_end) or t_end <= t0:
+        raise ValueError(f"`t_end` must be finite and > t0 = {t0}, got {t_end}.")
+    dae = MultibodyDAE(system, formulation, accelerations=accelerations,
+                       multipliers=multipliers)
+    y0, yp0 = dae.initial_values(q0, v0, t0)
+    recorder = OutputRecorder(system)
+    names = system.coordinate_names()
+    info = {
+        "model": system.name,
+        "formulation": formulation,
+        "rtol": rtol,
+        "atol": atol,
+        "error_test": {"accelerations": accelerations, "multipliers": multipliers},
+        "removed_constraint_equations": [f"{el}.{eq}" for el, eq in system.removed_rows],
+        "non_unique_reactions": recorder.non_unique,
+        "status": "running",
+    }
+    writer = None
+    if out is not None:
+        writer = ResultsWriter(out, nq=system.nq, nv=system.nv, nlam=system.n_constraints,
+                               coordinate_names=names, channel_specs=recorder.specs, info=info)
+    rows = {"t": [], "q": [], "v": [], "lam": [], "ch": {s.name: [] for s in recorder.specs}}
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=float(t_end - t0), unit="s", unit_scale=True,
+                   desc=f"{system.name} ({formulation})", bar_format="{l_bar}{bar}| "
+                   "{n:.4g}/{total:.4g} s [{elapsed}<{remaining}]")
+    state = {"t_bar": t0}
+
+    def store(t, y, yp):
+        q, v, lam = dae.unpack(y)
+        ch = recorder.evaluate(t, q, v, lam)
+        if writer is not None:
+            writer.append(t, q, v, lam, ch)
+        else:
+            rows["t"].append(t)
+            rows["q"].append(q.copy())
+            rows["v"].append(v.copy())
+            rows["lam"].append(lam.copy())
+            for k, val in ch.items():
+                rows["ch"][k].append(val)
+        if bar is not None:
+            bar.update(t - state["t_bar"])
+            state["t_bar"] = t
+
+    t_eval = None
+    if dt_out is not None:
+        n = int(np.floor((t_end - t0) / dt_out + 1e-9))
+        t_eval = t0 + dt_out * np.arange(n + 1)
+        if t_end - t_eval[-1] > 1e-12 * max(1.0, abs(t_end)):
+            t_eval = np.append(t_eval, t_end)
+    wall = time.perf_counter()
+    store(t0, y0, yp0)
+    if t_eval is not None:
+        t_eval = t_eval[1:]
+    sol = solve_dae(dae.residual, (t0, t_end), y0, yp0, t_eval=t_eval, callback=store,
+                    rtol=rtol, atol=atol, error_scale=dae.error_scale(),
+                    index2=dae.index2_mask(), max_step=max_step, first_step=first_step,
+                    component_names=dae.component_names(),
+                    project=dae.project if formulation == "index1" else None)
+    wall = time.perf_counter() - wall
+    if bar is not None:
+        bar.close()
+    stats = dict(sol.stats)
+    stats["wall_s"] = wall
+    stats["n_projections"] = dae.n_projections
+    info.update(status="finished" if sol.success else "failed", message=sol.message,
+                stats=stats)
+    if writer is not None:
+        writer.close(info)
+        results = Results.load(out)
+    else:
+        channels = {s.name: (s, np.array(rows["ch"][s.name], dtype=float))
+                    for s in recorder.specs}
+        results = Results.from_arrays(np.array(rows["t"]), np.array(rows["q"]),
+                                      np.array(rows["v"]),
+                                      np.array(rows["lam"]).reshape(len(rows["t"]), -1),
+                                      channels, info, coordinate_names=names)
+    if not sol.success and raise_on_failure:
+        raise SimulationError(f"simulation of '{system.name}' failed: {sol.message}", results)
+    return results

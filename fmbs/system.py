@@ -1,0 +1,369 @@
+"""The compiled system: flat arrays, batched kernels and the equations of motion.
+
+Coordinates (DESIGN.md, decision 3). Per body b:
+
+- q_b = (r, e): centre-of-mass position in world axes (3) and a unit quaternion (4);
+- v_b = (v, w_B): centre-of-mass velocity in world axes (3) and body-fixed angular velocity (3).
+
+With these the mass matrix is constant and block-diagonal, M_b = diag(m I, J_B), the
+Newton–Euler equations are M v̇ = f − Gᵀλ with f containing the gyroscopic torque −w×Jw, and
+the kinematic equations are ṙ = v, ė = ½ L(e) w_B (rotations.py). Constraints Φ(q, t) = 0 have
+the velocity form G(q) v + Φ_t = 0 and acceleration form G v̇ = γ (joints/primitives.py).
+
+The ``System`` never stores state: every method takes (t, q, v, λ) explicitly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from . import timefn
+from .forces import FAMILIES
+from .joints.library import DRIVER_KINDS, JOINT_ROWS
+from .joints.primitives import KIND_NAMES, evaluate_rows, marker_states
+from .rotations import quaternion_rate_matrix, rotation_matrix
+
+TRIANGLE_TOL = 1e-9  # relative tolerance of the inertia triangle inequality
+
+
+@njit(cache=True)
+def body_kinematics(q, v, r, R, vel, w_B):
+    """Unpack q, v of all bodies into r (nb×3), R (nb×3×3), vel (nb×3), w_B (nb×3)."""
+    nb = r.shape[0]
+    for b in range(nb):
+        r[b] = q[7 * b:7 * b + 3]
+        R[b] = rotation_matrix(q[7 * b + 3:7 * b + 7])
+        vel[b] = v[6 * b:6 * b + 3]
+        w_B[b] = v[6 * b + 3:6 * b + 6]
+
+
+@njit(cache=True)
+def inertial_forces(mass, J, gravity, w_B, f):
+    """Gravity m g and gyroscopic torque −w×(J w) of every body into f (nb×6)."""
+    for b in range(mass.size):
+        for k in range(3):
+            f[b, k] += mass[b] * gravity[k]
+        Jw = J[b] @ w_B[b]
+        w = w_B[b]
+        f[b, 3] -= w[1] * Jw[2] - w[2] * Jw[1]
+        f[b, 4] -= w[2] * Jw[0] - w[0] * Jw[2]
+        f[b, 5] -= w[0] * Jw[1] - w[1] * Jw[0]
+
+
+@njit(cache=True)
+def kinematic_rates(q, v, out):
+    """out = H(q) v: ṙ = v, ė = ½ L(e) w_B for every body."""
+    nb = q.size // 7
+    for b in range(nb):
+        for k in range(3):
+            out[7 * b + k] = v[6 * b + k]
+        L = quaternion_rate_matrix(q[7 * b + 3:7 * b + 7])
+        w = v[6 * b + 3:6 * b + 6]
+        for k in range(4):
+            out[7 * b + 3 + k] = 0.5 * (L[k, 0] * w[0] + L[k, 1] * w[1] + L[k, 2] * w[2])
+
+
+@njit(cache=True)
+def mass_times(mass, J, a, out):
+    """out = M a for the block-diagonal mass matrix."""
+    for b in range(mass.size):
+        for k in range(3):
+            out[6 * b + k] = mass[b] * a[6 * b + k]
+        out[6 * b + 3:6 * b + 6] = J[b] @ a[6 * b + 3:6 * b + 6]
+
+
+class System:
+    """A finalized model. Built by ``Model.finalize()``; see the module docstring."""
+
+    def __init__(self, model, bodies, markers_info, rows, row_labels, drivers_fn, families,
+                 joint_row_ranges):
+        self.name = model.name
+        self.model = model
+        self.body_names = [b.name for b in bodies]
+        self.n_bodies = nb = len(bodies)
+        self.nq = 7 * nb
+        self.nv = 6 * nb
+        self.mass = np.array([b.mass for b in bodies], dtype=float)
+        self.J = np.array([b.inertia for b in bodies], dtype=float).reshape(nb, 3, 3)
+        self.J_inv = np.linalg.inv(self.J) if nb else self.J.copy()
+        self.com = np.array([b.com for b in bodies], dtype=float).reshape(nb, 3)
+        self.gravity = model.gravity.copy()
+        (self.marker_body, self.marker_s, self.marker_R) = markers_info
+        (self.row_kind, self.row_mi, self.row_mj, self.row_ai, self.row_bj,
+         self.row_drv) = rows
+        self.row_labels_full = row_labels  # (element name, equation name) per full row
+        self.time_functions = drivers_fn
+        self.families = families
+        self.joint_row_ranges = joint_row_ranges  # element name -> (start, stop) full rows
+        self.n_rows_full = self.row_kind.size
+        self.keep_rows = np.arange(self.n_rows_full)
+        self.removed_rows = []
+        self._ch_offsets = {}
+        # scratch arrays
+        self._r = np.zeros((nb, 3))
+        self._R = np.zeros((nb, 3, 3))
+        self._vel = np.zeros((nb, 3))
+        self._w = np.zeros((nb, 3))
+        self._phi = np.zeros(self.n_rows_full)
+        self._G = np.zeros((self.n_rows_full, self.nv))
+        self._phit = np.zeros(self.n_rows_full)
+        self._gamma = np.zeros(self.n_rows_full)
+        self._fvals = np.zeros((len(drivers_fn.first_piece) - 1, 3))
+        self._f = np.zeros((nb, 6))
+        nm = self.marker_body.size
+        self._mP = np.zeros((nm, 3))
+        self._mA = np.zeros((nm, 3, 3))
+        self._mS = np.zeros((nm, 3))
+        self._mV = np.zeros((nm, 3))
+        self._mW = np.zeros((nm, 3))
+        self._ch = [np.zeros((fam.n, fam.n_channels)) for fam in families]
+        self.q0 = None
+        self.v0 = None
+
+    # ---------------------------------------------------------------- sizes and names
+    @property
+    def n_constraints(self):
+        """Independent constraint equations (after removing redundant ones)."""
+        return self.keep_rows.size
+
+    @property
+    def constraint_labels(self):
+        return [self.row_labels_full[i] for i in self.keep_rows]
+
+    def coordinate_names(self):
+        q, v = [], []
+        for b in self.body_names:
+            q += [f"{b}.{c}" for c in ("x", "y", "z", "e0", "e1", "e2", "e3")]
+            v += [f"{b}.{c}" for c in ("vx", "vy", "vz", "wx", "wy", "wz")]
+        lam = [f"{e}.{eq}" for e, eq in self.constraint_labels]
+        return {"q": q, "v": v, "lam": lam}
+
+    # ---------------------------------------------------------------- kernels
+    def _kinematics(self, q, v):
+        body_kinematics(q, v, self._r, self._R, self._vel, self._w)
+        marker_states(self.marker_body, self.marker_s, self.marker_R, self._r, self._R,
+                      self._vel, self._w, self._mP, self._mA, self._mS, self._mV, self._mW)
+
+    def _time_functions(self, t):
+        if self._fvals.shape[0]:
+            self.time_functions.evaluate(t, self._fvals)
+
+    def _constraints_full(self, t):
+        self._time_functions(t)
+        evaluate_rows(self.row_kind, self.row_mi, self.row_mj, self.row_ai, self.row_bj,
+                      self.row_drv, self.marker_body, self._mP, self._mA, self._mS, self._mV,
+                      self._mW, self._R, self._fvals, self._phi, self._G, self._phit,
+                      self._gamma)
+
+    def constraint_terms(self, t, q, v):
+        """Φ, G, Φ_t, γ (independent rows) at (t, q, v); see joints/primitives.py."""
+        self._kinematics(q, v)
+        self._constraints_full(t)
+        k = self.keep_rows
+        return self._phi[k], self._G[k], self._phit[k], self._gamma[k]
+
+    def _lam_full(self, lam):
+        full = np.zeros(self.n_rows_full)
+        full[self.keep_rows] = lam
+        return full
+
+    def _forces_kinematics_done(self, t, lam_full):
+        f = self._f
+        f[:] = 0.0
+        inertial_forces(self.mass, self.J, self.gravity, self._w, f)
+        for fam, ch in zip(self.families, self._ch):
+            fam.evaluate(t, self.marker_body, self._mP, self._mA, self._mV, self._mW, self._r,
+                         self._R, self._fvals, lam_full, f, ch)
+        return f.reshape(-1)
+
+    def generalized_forces(self, t, q, v, lam=None):
+        """f(t, q, v, λ): applied, gravity and gyroscopic forces (nv,), per body (F_W, τ_B)."""
+        self._kinematics(q, v)
+        self._time_functions(t)
+        lam_full = np.zeros(self.n_rows_full) if lam is None else self._lam_full(lam)
+        return self._forces_kinematics_done(t, lam_full).copy()
+
+    def mass_matrix(self):
+        M = np.zeros((self.nv, self.nv))
+        for b in range(self.n_bodies):
+            M[6 * b:6 * b + 3, 6 * b:6 * b + 3] = self.mass[b] * np.eye(3)
+            M[6 * b + 3:6 * b + 6, 6 * b + 3:6 * b + 6] = self.J[b]
+        return M
+
+    def mass_inverse_diag_blocks(self):
+        return self.mass, self.J_inv
+
+    def kinematic_rates(self, q, v):
+        out = np.empty(self.nq)
+        kinematic_rates(q, v, out)
+        return out
+
+    def accelerations(self, t, q, v, lam_guess=None, iterations=20):
+        """v̇ and λ from the index-1 system [M Gᵀ; G 0][v̇; λ] = [f; γ] (seed 002 eq. 4); forces
+        that depend on λ are resolved by fixed-point iteration."""
+        phi, G, phit, gamma = self.constraint_terms(t, q, v)
+        m = G.shape[0]
+        lam = np.zeros(m) if lam_guess is None else lam_guess.copy()
+        M = self.mass_matrix()
+        A = np.block([[M, G.T], [G, np.zeros((m, m))]])
+        for _ in range(iterations):
+            f = self._forces_kinematics_done(t, self._lam_full(lam))
+            sol = np.linalg.solve(A, np.concatenate([f, gamma]))
+            a, lam_new = sol[:self.nv], sol[self.nv:]
+            if np.allclose(lam_new, lam, rtol=1e-12, atol=1e-12):
+                return a, lam_new
+            lam = lam_new
+        return a, lam
+
+    # ---------------------------------------------------------------- energy and outputs
+    def energy(self, q, v):
+        """(kinetic, gravitational potential) [J]; the gravity datum is the world origin."""
+        self._kinematics(q, v)
+        T = 0.0
+        V = 0.0
+        for b in range(self.n_bodies):
+            vb = self._vel[b]
+            wb = self._w[b]
+            T += 0.5 * self.mass[b] * vb @ vb + 0.5 * wb @ self.J[b] @ wb
+            V -= self.mass[b] * self.gravity @ self._r[b]
+        return T, V
+
+    def body_frame_pose(self, q, b):
+        """Position of the user's body frame origin and R_WB of body index b."""
+        r = q[7 * b:7 * b + 3]
+        R = rotation_matrix(q[7 * b + 3:7 * b + 7])
+        return r - R @ self.com[b], R
+
+    def describe(self):
+        lines = [f"System '{self.name}': {self.n_bodies} bodies, {self.nq} position and "
+                 f"{self.nv} velocity coordinates, {self.n_constraints} independent constraint "
+                 f"equations ({len(self.removed_rows)} redundant removed), "
+                 f"{self.nv - self.n_constraints} degrees of freedom"]
+        for el, eq in self.removed_rows:
+            lines.append(f"  removed redundant equation: {el}.{eq}")
+        return "\n".join(lines)
+
+
+# ==================================================================== building
+def _check_body(b):
+    label = f"body '{b.name}'"
+    if not np.isfinite(b.mass) or b.mass <= 0:
+        raise ValueError(f"{label}: mass must be positive and finite, got {b.mass}.")
+    J = b.inertia
+    if not np.all(np.isfinite(J)):
+        raise ValueError(f"{label}: inertia has non-finite entries.")
+    scale = max(np.abs(J).max(), 1e-300)
+    if np.abs(J - J.T).max() > 1e-9 * scale:
+        raise ValueError(f"{label}: inertia tensor is not symmetric:\n{J}")
+    ev = np.linalg.eigvalsh(0.5 * (J + J.T))
+    if ev[0] <= 0:
+        raise ValueError(f"{label}: inertia tensor is not positive definite "
+                         f"(principal moments {ev}).")
+    if ev[0] + ev[1] < ev[2] * (1 - TRIANGLE_TOL):
+        raise ValueError(f"{label}: principal moments of inertia {ev} violate the triangle "
+                         f"inequality I1 + I2 ≥ I3: no real mass distribution has them.")
+
+
+def _check_connected(model):
+    used = set()
+    for j in model.joints.values():
+        used |= {j.marker_i.body.name, j.marker_j.body.name}
+    for d in model.drivers.values():
+        used |= {d.marker_i.body.name, d.marker_j.body.name}
+    for f in model.forces.values():
+        used |= {m.body.name for m in f.markers}
+    for b in model.bodies.values():
+        if b.name not in used and not b.free:
+            raise ValueError(f"body '{b.name}' is connected to nothing (no joint, driver or "
+                             f"force element); connect it or add it with free=True.")
+
+
+def build_system(model, *, assemble=True, keep=(), tol=1e-10):
+    """Check ``model`` and compile it; see ``Model.finalize``."""
+    from .assembly import assemble_initial_state
+
+    if not model.bodies:
+        raise ValueError(f"model '{model.name}' has no bodies.")
+    bodies = list(model.bodies.values())
+    for b in bodies:
+        _check_body(b)
+    _check_connected(model)
+    index = {b.name: k for k, b in enumerate(bodies)}
+    for name in keep:
+        if name not in index:
+            raise ValueError(f"finalize: `keep` names unknown body '{name}'.")
+
+    # markers: index every marker referenced by a joint, driver or force element
+    marker_index = {}
+    m_body, m_s, m_R = [], [], []
+
+    def marker_id(m):
+        key = id(m)
+        if key not in marker_index:
+            marker_index[key] = len(m_body)
+            if m.body.is_ground:
+                m_body.append(-1)
+                m_s.append(m.position.copy())
+                m_R.append(m.orientation.copy())
+            else:
+                m_body.append(index[m.body.name])
+                m_s.append(m.position - m.body.com)
+                m_R.append(m.orientation.copy())
+        return marker_index[key]
+
+    # time functions: drivers first, then loads
+    functions = []
+
+    def register(fn):
+        functions.append(fn)
+        return len(functions) - 1
+
+    kind, mi, mj, ai, bj, drv, labels = [], [], [], [], [], [], []
+    joint_row_ranges = {}
+    for j in model.joints.values():
+        start = len(kind)
+        for k, a, b_, eq in JOINT_ROWS[j.kind]:
+            kind.append(k)
+            mi.append(marker_id(j.marker_i))
+            mj.append(marker_id(j.marker_j))
+            ai.append(a)
+            bj.append(b_)
+            drv.append(-1)
+            labels.append((j.name, eq))
+        joint_row_ranges[j.name] = (start, len(kind))
+    for d in model.drivers.values():
+        joint_row_ranges[d.name] = (len(kind), len(kind) + 1)
+        kind.append(DRIVER_KINDS[d.kind])
+        mi.append(marker_id(d.marker_i))
+        mj.append(marker_id(d.marker_j))
+        ai.append(d.axis)
+        bj.append(0)
+        drv.append(register(d.function))
+        labels.append((d.name, d.kind))
+
+    def joint_rows(jname, who):
+        if jname not in joint_row_ranges or jname not in model.joints:
+            raise ValueError(f"{who}: unknown joint '{jname}' for the reaction-dependent force.")
+        s, e = joint_row_ranges[jname]
+        return list(range(s, e))
+
+    # force families (user forces: one family per function)
+    groups = {}
+    for el in model.forces.values():
+        key = (el.family, id(el.params["function"])) if el.family == "user" else (el.family,)
+        groups.setdefault(key, []).append(el)
+    families = [FAMILIES[key[0]](els, marker_id, register, joint_rows)
+                for key, els in groups.items()]
+
+    rows = (np.array(kind, dtype=np.int64), np.array(mi, dtype=np.int64),
+            np.array(mj, dtype=np.int64), np.array(ai, dtype=np.int64),
+            np.array(bj, dtype=np.int64), np.array(drv, dtype=np.int64))
+    markers = (np.array(m_body, dtype=np.int64), np.array(m_s, dtype=float).reshape(-1, 3),
+               np.array(m_R, dtype=float).reshape(-1, 3, 3))
+    table = timefn.TimeFunctionTable.pack(functions)
+    system = System(model, bodies, markers, rows, labels, table, families, joint_row_ranges)
+    system.row_kind_names = [KIND_NAMES[k] for k in kind]
+    if assemble:
+        assemble_initial_state(system, bodies, [index[n] for n in keep], tol=tol)
+    return system

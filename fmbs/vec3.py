@@ -1,0 +1,58 @@
+"""Allocation-free 3-vector algebra on tuples for numba kernels.
+
+Small-array allocation dominates tiny kernels (≈ 100 ns per array); tuples live on the stack.
+"""
+
+from numba import njit
+
+
+@njit(inline="always")
+def row3(a, i):
+    return (a[i, 0], a[i, 1], a[i, 2])
+
+
+@njit(inline="always")
+def col3(A, i, k):
+    """Column k of the 3×3 matrix A[i]."""
+    return (A[i, 0, k], A[i, 1, k], A[i, 2, k])
+
+
+@njit(inline="always")
+def add(a, b):
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+@njit(inline="always")
+def sub(a, b):
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+@njit(inline="always")
+def scale(s, a):
+    return (s * a[0], s * a[1], s * a[2])
+
+
+@njit(inline="always")
+def dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@njit(inline="always")
+def cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@njit(inline="always")
+def matvec(A, i, x):
+    """A[i] @ x for a stack of 3×3 matrices."""
+    return (A[i, 0, 0] * x[0] + A[i, 0, 1] * x[1] + A[i, 0, 2] * x[2],
+            A[i, 1, 0] * x[0] + A[i, 1, 1] * x[1] + A[i, 1, 2] * x[2],
+            A[i, 2, 0] * x[0] + A[i, 2, 1] * x[1] + A[i, 2, 2] * x[2])
+
+
+@njit(inline="always")
+def matTvec(A, i, x):
+    """A[i].T @ x for a stack of 3×3 matrices."""
+    return (A[i, 0, 0] * x[0] + A[i, 1, 0] * x[1] + A[i, 2, 0] * x[2],
+            A[i, 0, 1] * x[0] + A[i, 1, 1] * x[1] + A[i, 2, 1] * x[2],
+            A[i, 0, 2] * x[0] + A[i, 1, 2] * x[1] + A[i, 2, 2] * x[2])
