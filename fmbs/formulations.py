@@ -30,7 +30,6 @@ the error test or, when included, their error is scaled by h.
 from dataclasses import dataclass
 
 import numpy as np
-
 from numba import njit
 
 from .assembly import apply_increment
@@ -167,6 +166,9 @@ class MultibodyDAE:
         self.multipliers = multipliers
         self.project_tol = project_tol
         self._lam_full = np.zeros(system.n_rows_full)
+        self._setup_jacobian_structure()
+        self.n_jacobians = 0
+        self.nfev_jacobian = 0  # residual evaluations spent in jacobian()
         self.n_projections = 0
 
     # -------------------------------------------------------------- integrator data
@@ -180,6 +182,18 @@ class MultibodyDAE:
         if self.multipliers:
             s[L.sl_lam] = 1.0
         return s
+
+    def absolute_tolerances(self, atol, y0):
+        """atol per component: ``atol`` for q, v (m, rad, m/s, rad/s) and accelerations; for the
+        multipliers (N, N m) ``atol`` times the force scale max(1, |λ0|∞), so that structurally
+        zero reactions (out-of-plane rows of a planar loop) do not hold the error test to
+        round-off."""
+        L = self.L
+        a = np.full(L.n, float(atol))
+        lam0 = y0[L.sl_lam]
+        force_scale = max(1.0, float(np.abs(lam0).max()) if lam0.size else 1.0)
+        a[L.sl_lam] *= force_scale
+        return a
 
     def index2_mask(self):
         L = self.L
@@ -249,6 +263,124 @@ class MultibodyDAE:
                   sys_._gamma, f, sys_.mass, sys_.J, out, L.sl_v.start, L.sl_a.start,
                   L.sl_lam.start, L.sl_mu.start, L.sl_mue.start)
         return out
+
+    # -------------------------------------------------------------- Jacobian
+    def _setup_jacobian_structure(self):
+        """Row sets that depend on each body's (q, v) and a distance-2 colouring of the bodies
+        (Curtis, Powell & Reid 1974): bodies of one colour share no residual row, so their
+        columns are differenced together."""
+        sys_ = self.system
+        L = self.L
+        nb = sys_.n_bodies
+        neighbours = [{b} for b in range(nb)]
+        groups = [[sys_.marker_body[sys_.row_mi[r]], sys_.marker_body[sys_.row_mj[r]]]
+                  for r in range(sys_.n_rows_full)]
+        for fam in sys_.families:
+            ids = [getattr(fam, a) for a in ("mi", "mj", "mk") if hasattr(fam, a)]
+            for e in range(fam.n):
+                groups.append([sys_.marker_body[m[e]] for m in ids])
+        for g in groups:
+            g = [b for b in g if b >= 0]
+            for a in g:
+                neighbours[a].update(g)
+        rows_of = [[] for _ in range(nb)]
+        for b in range(nb):
+            rows_of[b] += list(range(7 * b, 7 * b + 7))
+            for c in neighbours[b]:
+                rows_of[b] += list(range(L.sl_v.start + 6 * c, L.sl_v.start + 6 * c + 6))
+                if self.accelerations:
+                    rows_of[b] += list(range(L.sl_a.start + 6 * c, L.sl_a.start + 6 * c + 6))
+            if self.formulation == "ggl":
+                rows_of[b].append(L.sl_mue.start + b)
+        for r_red, r in enumerate(sys_.keep_rows):
+            for b in {sys_.marker_body[sys_.row_mi[r]], sys_.marker_body[sys_.row_mj[r]]}:
+                if b >= 0:
+                    rows_of[b].append(L.sl_lam.start + r_red)
+                    if self.formulation == "ggl":
+                        rows_of[b].append(L.sl_mu.start + r_red)
+        self._rows_of = [np.array(sorted(set(r)), dtype=np.int64) for r in rows_of]
+        colours = []
+        for b in range(nb):
+            for c in colours:
+                if all(np.intersect1d(self._rows_of[b], self._rows_of[o]).size == 0 for o in c):
+                    c.append(b)
+                    break
+            else:
+                colours.append([b])
+        self.colours = colours
+        self._lambda_forces = any(fam.family == "user" and fam.lam_rows.size
+                                  for fam in sys_.families)
+
+    def jacobian(self, t, y, yp, cj):
+        """Iteration matrix dF/dy + cj dF/dy′: coloured finite differences over the body
+        coordinates (q, v), exact columns for the multipliers, accelerations and y′."""
+        sys_ = self.system
+        L = self.L
+        n = L.n
+        J = np.zeros((n, n))
+        r0 = self.residual(t, y, yp)
+        eps = np.sqrt(np.finfo(float).eps)
+        for colour in self.colours:
+            for k in range(13):
+                yy = y.copy()
+                hs = []
+                for b in colour:
+                    col = 7 * b + k if k < 7 else L.sl_v.start + 6 * b + (k - 7)
+                    h = eps * max(1.0, abs(y[col]))
+                    yy[col] += h
+                    hs.append((col, h, b))
+                dr = self.residual(t, yy, yp) - r0
+                for col, h, b in hs:
+                    rows = self._rows_of[b]
+                    J[rows, col] = dr[rows] / h
+        # y′ columns: q rows (identity), v rows (M, or identity with accelerations)
+        idx = np.arange(L.nq)
+        J[idx, idx] += cj
+        Mfull = sys_.mass_matrix()
+        v0 = L.sl_v.start
+        if self.accelerations:
+            idv = np.arange(v0, v0 + L.nv)
+            J[idv, idv] += cj
+            a0 = L.sl_a.start
+            J[v0:v0 + L.nv, a0:a0 + L.nv] = -np.eye(L.nv)
+            J[a0:a0 + L.nv, a0:a0 + L.nv] = Mfull
+            dyn = a0
+        else:
+            J[v0:v0 + L.nv, v0:v0 + L.nv] += cj * Mfull
+            dyn = v0
+        sys_._kinematics(y[L.sl_q], y[L.sl_v])
+        sys_._constraints_full(t)
+        G = sys_._G[sys_.keep_rows]
+        l0 = L.sl_lam.start
+        if L.m:
+            J[dyn:dyn + L.nv, l0:l0 + L.m] = G.T
+            if self.formulation == "index1":
+                if self.accelerations:
+                    J[l0:l0 + L.m, L.sl_a.start:L.sl_a.start + L.nv] = G
+                else:
+                    J[l0:l0 + L.m, v0:v0 + L.nv] += cj * G
+        if self.formulation == "ggl":
+            q = y[L.sl_q]
+            m0 = L.sl_mu.start
+            HGt = np.zeros((L.nq, L.m))
+            for b in range(L.nb):
+                HGt[7 * b:7 * b + 3] = G.T[6 * b:6 * b + 3]
+                Lb = quaternion_rate_matrix(q[7 * b + 3:7 * b + 7])
+                HGt[7 * b + 3:7 * b + 7] = 0.5 * Lb @ G.T[6 * b + 3:6 * b + 6]
+                J[7 * b + 3:7 * b + 7, L.sl_mue.start + b] = -q[7 * b + 3:7 * b + 7]
+            J[:L.nq, m0:m0 + L.m] = HGt
+        if self._lambda_forces and L.m:
+            # forces that depend on reactions: difference the multiplier columns too
+            for k in range(L.m):
+                yy = y.copy()
+                h = eps * max(1.0, abs(y[l0 + k]))
+                yy[l0 + k] += h
+                J[:, l0 + k] = (self.residual(t, yy, yp) - r0) / h
+                if self.formulation == "index1" and not self.accelerations:
+                    pass  # the λ rows do not depend on λ
+        self.n_jacobians += 1
+        self.nfev_jacobian += 1 + 13 * len(self.colours) + (L.m if self._lambda_forces else 0)
+        return J
 
     # -------------------------------------------------------------- projection (index-1)
     def project(self, t, y, yp):

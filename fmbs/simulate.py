@@ -96,13 +96,14 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
         if t_end - t_eval[-1] > 1e-12 * max(1.0, abs(t_end)):
             t_eval = np.append(t_eval, t_end)
     wall = time.perf_counter()
-    store(t0, y0, yp0)
-    if t_eval is not None:
+    if t_eval is not None:  # solve_dae stores t0 itself only when t_eval is None
+        store(t0, y0, yp0)
         t_eval = t_eval[1:]
     sol = solve_dae(dae.residual, (t0, t_end), y0, yp0, t_eval=t_eval, callback=store,
-                    rtol=rtol, atol=atol, error_scale=dae.error_scale(),
+                    rtol=rtol, atol=dae.absolute_tolerances(atol, y0),
+                    error_scale=dae.error_scale(),
                     index2=dae.index2_mask(), max_step=max_step, first_step=first_step,
-                    component_names=dae.component_names(),
+                    component_names=dae.component_names(), jac=dae.jacobian,
                     project=dae.project if formulation == "index1" else None)
     wall = time.perf_counter() - wall
     if bar is not None:
@@ -110,6 +111,7 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
     stats = dict(sol.stats)
     stats["wall_s"] = wall
     stats["n_projections"] = dae.n_projections
+    stats["nfev_jacobian"] = dae.nfev_jacobian
     info.update(status="finished" if sol.success else "failed", message=sol.message,
                 stats=stats)
     if writer is not None:

@@ -58,7 +58,7 @@ def harmonic(amplitude, omega, phase=0.0, offset=0.0):
 
 
 def smooth_step(t0, t1, y0, y1):
-    """Quintic step from y0 at t0 to y1 at t1, C² continuous (zero rate and acceleration at ends)."""
+    """Quintic step from y0 at t0 to y1 at t1, C² (zero rate and acceleration at both ends)."""
     if not t1 > t0:
         raise ValueError("smooth_step needs `t1` > `t0`.")
     h = t1 - t0

@@ -6,10 +6,10 @@ A family holds all elements of one type as arrays and evaluates them in one numb
     kernel(<family arrays>, marker_body, P, A, V, W, r, R, fvals, lam, f, ch)
 
 with the marker states (P: origin, A: axes R_WM, V: velocity, W: angular velocity, all world;
-``joints/primitives.marker_states``), body CoM positions r and rotations R_WB, ``fvals`` the values of all time functions at t (n × 3: f, f', f''), ``lam`` all
-Lagrange multipliers of the joints (so forces may depend on reactions, seed 002 eq. 2), ``f``
-the generalised forces (n_bodies × 6: F_W, τ_B) to add to, and ``ch`` (n_elements × n_channels)
-the element outputs.
+``joints/primitives.marker_states``), body CoM positions r and rotations R_WB, ``fvals`` the
+values of all time functions at t (n × 3: f, f', f''), ``lam`` all Lagrange multipliers of the
+joints (so forces may depend on reactions, seed 002 eq. 2), ``f`` the generalised forces
+(n_bodies × 6: F_W, τ_B) to add to, and ``ch`` (n_elements × n_channels) the element outputs.
 """
 
 import numpy as np
