@@ -11,9 +11,10 @@ Build a ``Model``, ``finalize()`` it into a ``System``, ``simulate()`` it into `
 """
 
 from . import timefn
+from .integrate import Event
 from .model import Model
 from .results import Results
 from .simulate import SimulationError, simulate
 from .statics import static_equilibrium
 
-__all__ = ["Model", "Results", "SimulationError", "simulate", "static_equilibrium", "timefn"]
+__all__ = ["Event", "Model", "Results", "SimulationError", "simulate", "static_equilibrium", "timefn"]

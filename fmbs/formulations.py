@@ -36,6 +36,12 @@ from .assembly import apply_increment
 from .rotations import quaternion_rate_matrix
 
 FORMULATIONS = ("ggl", "index1")
+
+
+def _compiled():
+    from . import compiled
+
+    return compiled
 PROJECTION_MAX_ITER = 3
 
 
@@ -167,6 +173,13 @@ class MultibodyDAE:
         self.project_tol = project_tol
         self._lam_full = np.zeros(system.n_rows_full)
         self._setup_jacobian_structure()
+        # the fused compiled kernels (compiled.py) serve every system without user forces
+        self.compiled = not any(fam.family == "user" for fam in system.families)
+        self.args = None
+        if self.compiled:
+            from .compiled import build_args
+
+            self.args = build_args(self)
         self.n_jacobians = 0
         self.nfev_jacobian = 0  # residual evaluations spent in jacobian()
         self.n_projections = 0
@@ -242,6 +255,13 @@ class MultibodyDAE:
 
     # -------------------------------------------------------------- residual
     def residual(self, t, y, yp):
+        if self.compiled:
+            out = np.empty(self.L.n)
+            _compiled().residual_jit(t, y, yp, self.args, out)
+            return out
+        return self._residual_python(t, y, yp)
+
+    def _residual_python(self, t, y, yp):
         sys_ = self.system
         L = self.L
         q = y[L.sl_q]
@@ -314,6 +334,12 @@ class MultibodyDAE:
     def jacobian(self, t, y, yp, cj):
         """Iteration matrix dF/dy + cj dF/dy′: coloured finite differences over the body
         coordinates (q, v), exact columns for the multipliers, accelerations and y′."""
+        if self.compiled:
+            J = np.empty((self.L.n, self.L.n))
+            _compiled().jacobian_jit(t, y, yp, cj, self.args, J)
+            self.n_jacobians += 1
+            self.nfev_jacobian += 2 + 13 * len(self.colours)
+            return J
         sys_ = self.system
         L = self.L
         n = L.n
@@ -385,6 +411,12 @@ class MultibodyDAE:
     # -------------------------------------------------------------- projection (index-1)
     def project(self, t, y, yp):
         """Project q onto Φ = 0, |e| = 1 and v onto G v + Φ_t = 0 (index-1 drift removal)."""
+        if self.compiled:
+            y = y.copy()
+            yp = yp.copy()
+            _compiled().project_jit(t, y, yp, self.args)
+            self.n_projections += 1
+            return y, yp
         sys_ = self.system
         L = self.L
         y = y.copy()

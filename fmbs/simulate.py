@@ -11,7 +11,7 @@ import time
 import numpy as np
 
 from .formulations import MultibodyDAE
-from .integrate import solve_dae
+from .integrate import Event, solve_dae
 from .outputs import OutputRecorder
 from .results import Results, ResultsWriter
 
@@ -26,7 +26,8 @@ class SimulationError(RuntimeError):
 
 def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None, v0=None,
              t0=0.0, dt_out=None, accelerations=False, multipliers=False, out=None,
-             progress=False, max_step=np.inf, first_step=None, raise_on_failure=True):
+             progress=False, max_step=np.inf, first_step=None, events=(),
+             raise_on_failure=True):
     """Integrate ``system`` from ``t0`` to ``t_end`` [s].
 
     Parameters
@@ -38,6 +39,9 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
     accelerations, multipliers : include accelerations / multipliers in the error test.
     out : path of an HDF5 file to stream the results to.
     progress : show a progress bar (tqdm).
+    events : ``fmbs.Event(fun, terminal=False, direction=0)`` objects with
+        ``fun(t, q, v, lam) -> float``; zero crossings are located on the dense output and
+        listed in ``results.info["events"]`` (a terminal one ends the run there).
 
     Returns ``Results``; on failure raises ``SimulationError`` (with the partial results)
     unless ``raise_on_failure`` is False, in which case results.info["status"] == "failed".
@@ -95,11 +99,18 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
         t_eval = t0 + dt_out * np.arange(n + 1)
         if t_end - t_eval[-1] > 1e-12 * max(1.0, abs(t_end)):
             t_eval = np.append(t_eval, t_end)
+    dae_events = []
+    for k, ev in enumerate(events):
+        if not isinstance(ev, Event):
+            raise TypeError(f"events[{k}] must be an fmbs.Event, got {type(ev).__name__}.")
+        dae_events.append(Event(lambda t, y, yp, fun=ev.fun: fun(t, *dae.unpack(y)),
+                                terminal=ev.terminal, direction=ev.direction))
     wall = time.perf_counter()
     if t_eval is not None:  # solve_dae stores t0 itself only when t_eval is None
         store(t0, y0, yp0)
         t_eval = t_eval[1:]
     sol = solve_dae(dae.residual, (t0, t_end), y0, yp0, t_eval=t_eval, callback=store,
+                    events=dae_events,
                     rtol=rtol, atol=dae.absolute_tolerances(atol, y0),
                     error_scale=dae.error_scale(),
                     index2=dae.index2_mask(), max_step=max_step, first_step=first_step,
@@ -113,7 +124,7 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
     stats["n_projections"] = dae.n_projections
     stats["nfev_jacobian"] = dae.nfev_jacobian
     info.update(status="finished" if sol.success else "failed", message=sol.message,
-                stats=stats)
+                stats=stats, events=[np.asarray(te).tolist() for te in sol.t_events])
     if writer is not None:
         writer.close(info)
         results = Results.load(out)

@@ -134,3 +134,21 @@ def test_bushing_vibration_frequency():
     x = res.channel("body/mass/position")[:, 0]
     exact = 0.01 * np.cos(np.sqrt(k / m) * res.t)
     assert np.abs(x - exact).max() < 1e-7
+
+
+def test_event_locates_zero_crossing():
+    """x(t) = x0 cos(ω t) of a mass on a bushing crosses zero at t = π/(2ω); a terminal event
+    on a later crossing ends the run there."""
+    m, k = 2.0, 800.0
+    model = fmbs.Model("osc", gravity=(0, 0, 0))
+    body = model.add_body("mass", mass=m, inertia=(0.1, 0.1, 0.1), position=(0.01, 0, 0))
+    model.add_bushing("b", model.ground.add_marker("i"), body.add_marker("j"),
+                      stiffness=[k, k, k, 10, 10, 10], damping=np.zeros(6))
+    omega = np.sqrt(k / m)
+    crossing = fmbs.Event(lambda t, q, v, lam: q[0])
+    upward = fmbs.Event(lambda t, q, v, lam: q[0], terminal=True, direction=1)
+    res = simulate(model.finalize(), 1.0, rtol=1e-10, atol=1e-12, events=[crossing, upward])
+    down, up = res.info["events"]
+    np.testing.assert_allclose(down[0], np.pi / (2 * omega), atol=1e-8)
+    np.testing.assert_allclose(up[0], 3 * np.pi / (2 * omega), atol=1e-8)
+    assert res.t[-1] == pytest.approx(up[0], abs=1e-12)

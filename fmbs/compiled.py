@@ -1,0 +1,271 @@
+"""The fused, compiled residual, iteration matrix and projection of a System.
+
+One numba function evaluates the whole multibody residual (body kinematics, marker states,
+time functions, all constraint rows, gravity and gyroscopic forces, every built-in force family
+and the DAE assembly of formulations.py) from one tuple of arrays ``args``. Called from Python
+it replaces a dozen kernel dispatches; passed to the compiled integrator
+(``integrate.bdf_jit``) the whole run stays in machine code. Systems with user force functions
+(forces/user.py) use the Python path of formulations.py, which calls the same kernels one by one.
+"""
+
+import numpy as np
+from numba import njit
+
+from .forces.applied import _applied_jit
+from .forces.bilinear_damper import _bilinear_damper_jit
+from .forces.bump_stop import _bump_stop_jit
+from .forces.bushing import _bushing_jit
+from .forces.spring_damper import _spring_damper_jit
+from .formulations import _assemble
+from .joints.primitives import evaluate_rows, marker_states
+from .rotations import (quaternion_from_rotation_vector, quaternion_multiply,
+                        quaternion_rate_matrix)
+from .system import body_kinematics, inertial_forces, kinematic_rates
+from .timefn import _eval_table
+
+I64 = np.int64
+
+
+def _empty(*shape, dtype=float):
+    return np.zeros(shape, dtype=dtype)
+
+
+def _family(system, name):
+    found = [f for f in system.families if f.family == name]
+    return found[0] if found else None
+
+
+def family_arrays(system):
+    """Parameter tuples of the built-in force families (empty arrays where absent)."""
+    s = _family(system, "spring_damper")
+    spring = ((s.mi, s.mj, s.k, s.c, s.l0, s.f0, s.tk.x, s.tk.y, s.tk.offsets, s.tc.x, s.tc.y,
+               s.tc.offsets) if s else
+              (_empty(0, dtype=I64), _empty(0, dtype=I64), _empty(0), _empty(0), _empty(0),
+               _empty(0), _empty(0), _empty(0), _empty(1, dtype=I64), _empty(0), _empty(0),
+               _empty(1, dtype=I64)))
+    b = _family(system, "bushing")
+    bushing = ((b.mi, b.mj, b.K, b.D, b.W0) if b else
+               (_empty(0, dtype=I64), _empty(0, dtype=I64), _empty(0, 6, 6), _empty(0, 6, 6),
+                _empty(0, 6)))
+    st = _family(system, "bump_stop")
+    stop = ((st.mi, st.mj, st.axis, st.clearance, st.k, st.c, st.two_sided, st.table.x,
+             st.table.y, st.table.offsets) if st else
+            (_empty(0, dtype=I64), _empty(0, dtype=I64), _empty(0, dtype=I64), _empty(0),
+             _empty(0), _empty(0), _empty(0, dtype=np.bool_), _empty(0), _empty(0),
+             _empty(1, dtype=I64)))
+    d = _family(system, "bilinear_damper")
+    damper = ((d.mi, d.mj, d.comp, d.reb) if d else
+              (_empty(0, dtype=I64), _empty(0, dtype=I64), _empty(0, 3), _empty(0, 3)))
+    a = _family(system, "applied")
+    applied = ((a.mk, a.fidx, a.follower) if a else
+               (_empty(0, dtype=I64), _empty(0, 6, dtype=I64), _empty(0, dtype=np.bool_)))
+    channels = []
+    for name, n in (("spring_damper", 3), ("bushing", 12), ("bump_stop", 3),
+                    ("bilinear_damper", 3), ("applied", 6)):
+        fam = _family(system, name)
+        channels.append(system._ch[system.families.index(fam)] if fam else _empty(0, n))
+    return (spring, bushing, stop, damper, applied), tuple(channels)
+
+
+def build_args(dae):
+    """The argument tuple of the compiled functions for a MultibodyDAE."""
+    s = dae.system
+    L = dae.L
+    fams, chans = family_arrays(s)
+    tf = s.time_functions
+    model = (s.mass, s.J, s.gravity, s.marker_body, s.marker_s, s.marker_R, s.row_kind,
+             s.row_mi, s.row_mj, s.row_ai, s.row_bj, s.row_drv, s.keep_rows, tf.breaks,
+             tf.coeffs, tf.first_piece, tf.harmonics)
+    scratch = (s._r, s._R, s._vel, s._w, s._mP, s._mA, s._mS, s._mV, s._mW, s._phi, s._G,
+               s._phit, s._gamma, s._fvals, s._f, np.zeros(L.n), np.zeros(L.n), np.zeros(L.n))
+    inv_m = np.empty(s.nv)
+    for b in range(s.n_bodies):
+        inv_m[6 * b:6 * b + 3] = 1.0 / s.mass[b]
+        inv_m[6 * b + 3:6 * b + 6] = 1.0 / np.diag(s.J[b])
+    colour_ptr = np.cumsum([0] + [len(c) for c in dae.colours]).astype(I64)
+    colour_bodies = np.array([b for c in dae.colours for b in c], dtype=I64)
+    rows_ptr = np.cumsum([0] + [r.size for r in dae._rows_of]).astype(I64)
+    rows_idx = (np.concatenate(dae._rows_of) if dae._rows_of else np.zeros(0)).astype(I64)
+    layout = np.array([1 if dae.formulation == "ggl" else 0, 1 if dae.accelerations else 0,
+                       L.sl_v.start, L.sl_a.start, L.sl_lam.start, L.sl_mu.start,
+                       L.sl_mue.start, L.n], dtype=I64)
+    jac = (colour_ptr, colour_bodies, rows_ptr, rows_idx, s.mass_matrix(), inv_m,
+           np.array([dae.project_tol]))
+    return (model, fams, chans, scratch, layout, jac)
+
+
+@njit(cache=True)
+def evaluate_system(t, q, v, lam_full, args):
+    """Kinematics, constraint rows and generalised forces into the scratch arrays."""
+    model, fams, chans, scratch, layout, jac = args
+    (mass, J, gravity, mb, ms, mR, kind, mi, mj, ai, bj, drv, keep, tb, tc, tfp, th) = model
+    (r, R, vel, w, P, A, S, V, W, phi, G, phit, gamma, fvals, f, _, _, _) = scratch
+    spring, bushing, stop, damper, applied = fams
+    ch_s, ch_b, ch_st, ch_d, ch_a = chans
+    body_kinematics(q, v, r, R, vel, w)
+    marker_states(mb, ms, mR, r, R, vel, w, P, A, S, V, W)
+    if fvals.shape[0] > 0:
+        _eval_table(tb, tc, tfp, th, t, fvals)
+    evaluate_rows(kind, mi, mj, ai, bj, drv, mb, P, A, S, V, W, R, fvals, phi, G, phit, gamma)
+    f[:, :] = 0.0
+    inertial_forces(mass, J, gravity, w, f)
+    _spring_damper_jit(*spring, mb, P, V, r, R, f, ch_s)
+    _bushing_jit(*bushing, mb, P, A, V, W, r, R, f, ch_b)
+    _bump_stop_jit(*stop, mb, P, A, V, W, r, R, f, ch_st)
+    _bilinear_damper_jit(*damper, mb, P, V, r, R, f, ch_d)
+    _applied_jit(*applied, fvals, mb, P, A, r, R, f, ch_a)
+
+
+@njit(cache=True)
+def residual_jit(t, y, yp, args, out):
+    """F(t, y, y′) of the formulation described by args (see formulations.py)."""
+    model, fams, chans, scratch, layout, jac = args
+    mass, J = model[0], model[1]
+    keep = model[12]
+    (r, R, vel, w, P, A, S, V, W, phi, G, phit, gamma, fvals, f, _, _, _) = scratch
+    ggl, with_acc, o_v, o_a, o_lam, o_mu, o_mue, n = (layout[0], layout[1], layout[2], layout[3],
+                                                       layout[4], layout[5], layout[6], layout[7])
+    nq = 7 * mass.size
+    nv = 6 * mass.size
+    m = keep.size
+    q = y[:nq]
+    v = y[nq:nq + nv]
+    lam = y[o_lam:o_lam + m]
+    lam_full = np.zeros(phi.size)
+    for k in range(m):
+        lam_full[keep[k]] = lam[k]
+    evaluate_system(t, q, v, lam_full, args)
+    a = y[o_a:o_a + nv] if with_acc == 1 else yp[nq:nq + nv]
+    _assemble(ggl == 1, q, v, a, lam, y[o_mu:o_mue], y[o_mue:n], yp[:nq], yp[nq:nq + nv],
+              with_acc == 1, keep, phi, G, phit, gamma, f.reshape(-1), mass, J, out, o_v, o_a,
+              o_lam, o_mu, o_mue)
+
+
+@njit(cache=True)
+def jacobian_jit(t, y, yp, cj, args, Jout):
+    """dF/dy + cj dF/dy′ as formulations.MultibodyDAE.jacobian, compiled."""
+    model, fams, chans, scratch, layout, jac = args
+    mass = model[0]
+    keep = model[12]
+    G_full = scratch[10]
+    r0 = scratch[15]
+    r1 = scratch[16]
+    yy = scratch[17]
+    colour_ptr, colour_bodies, rows_ptr, rows_idx, Mfull, inv_m, _ = jac
+    ggl, with_acc, o_v, o_a, o_lam, o_mu, o_mue, n = (layout[0], layout[1], layout[2], layout[3],
+                                                       layout[4], layout[5], layout[6], layout[7])
+    nb = mass.size
+    nq = 7 * nb
+    nv = 6 * nb
+    m = keep.size
+    Jout[:, :] = 0.0
+    residual_jit(t, y, yp, args, r0)
+    eps = np.sqrt(np.finfo(np.float64).eps)
+    for c in range(colour_ptr.size - 1):
+        for k in range(13):
+            yy[:] = y
+            for ib in range(colour_ptr[c], colour_ptr[c + 1]):
+                b = colour_bodies[ib]
+                col = 7 * b + k if k < 7 else nq + 6 * b + (k - 7)
+                yy[col] += eps * max(1.0, abs(y[col]))
+            residual_jit(t, yy, yp, args, r1)
+            for ib in range(colour_ptr[c], colour_ptr[c + 1]):
+                b = colour_bodies[ib]
+                col = 7 * b + k if k < 7 else nq + 6 * b + (k - 7)
+                h = yy[col] - y[col]
+                for p in range(rows_ptr[b], rows_ptr[b + 1]):
+                    row = rows_idx[p]
+                    Jout[row, col] = (r1[row] - r0[row]) / h
+    for i in range(nq):
+        Jout[i, i] += cj
+    dyn = o_a if with_acc == 1 else o_v
+    if with_acc == 1:
+        for i in range(nv):
+            Jout[o_v + i, o_v + i] += cj
+            Jout[o_v + i, o_a + i] = -1.0
+        for i in range(nv):
+            for j in range(nv):
+                Jout[o_a + i, o_a + j] = Mfull[i, j]
+    else:
+        for i in range(nv):
+            for j in range(nv):
+                Jout[o_v + i, o_v + j] += cj * Mfull[i, j]
+    # G at (t, q, v): residual_jit(t, y, ...) above left the kinematics of y in the scratch
+    # arrays only before the perturbations; re-evaluate
+    residual_jit(t, y, yp, args, r1)
+    for rr in range(m):
+        row = keep[rr]
+        for c2 in range(nv):
+            g = G_full[row, c2]
+            if g != 0.0:
+                Jout[dyn + c2, o_lam + rr] = g
+                if ggl == 0:
+                    if with_acc == 1:
+                        Jout[o_lam + rr, o_a + c2] = g
+                    else:
+                        Jout[o_lam + rr, o_v + c2] += cj * g
+    if ggl == 1:
+        for b in range(nb):
+            Lb = quaternion_rate_matrix(y[7 * b + 3:7 * b + 7])
+            for rr in range(m):
+                row = keep[rr]
+                for k in range(3):
+                    Jout[7 * b + k, o_mu + rr] = G_full[row, 6 * b + k]
+                for k in range(4):
+                    acc = 0.0
+                    for c2 in range(3):
+                        acc += Lb[k, c2] * G_full[row, 6 * b + 3 + c2]
+                    Jout[7 * b + 3 + k, o_mu + rr] = 0.5 * acc
+            for k in range(4):
+                Jout[7 * b + 3 + k, o_mue + b] = -y[7 * b + 3 + k]
+
+
+@njit(cache=True)
+def apply_increment_jit(q, dx):
+    for b in range(q.size // 7):
+        for k in range(3):
+            q[7 * b + k] += dx[6 * b + k]
+        e = quaternion_multiply(q[7 * b + 3:7 * b + 7],
+                                quaternion_from_rotation_vector(dx[6 * b + 3:6 * b + 6]))
+        nrm = np.sqrt(np.sum(e * e))
+        for k in range(4):
+            q[7 * b + 3 + k] = e[k] / nrm
+
+
+@njit(cache=True)
+def project_jit(t, y, yp, args):
+    """Index-1 drift projection (formulations.MultibodyDAE.project), compiled, in place."""
+    model, fams, chans, scratch, layout, jac = args
+    mass = model[0]
+    keep = model[12]
+    phi_full, G_full, phit_full = scratch[9], scratch[10], scratch[11]
+    inv_m = jac[5]
+    tol = jac[6][0]
+    nb = mass.size
+    nq = 7 * nb
+    nv = 6 * nb
+    m = keep.size
+    q = y[:nq]
+    v = y[nq:nq + nv]
+    for b in range(nb):
+        nrm = np.sqrt(np.sum(q[7 * b + 3:7 * b + 7] ** 2))
+        for k in range(4):
+            q[7 * b + 3 + k] /= nrm
+    if m > 0:
+        lam_full = np.zeros(phi_full.size)
+        for _ in range(3):
+            evaluate_system(t, q, v, lam_full, args)
+            phi = phi_full[keep]
+            if np.abs(phi).max() <= tol:
+                break
+            G = G_full[keep]
+            dx = -(G.T @ np.linalg.solve(G @ G.T, phi))
+            apply_increment_jit(q, dx)
+        evaluate_system(t, q, v, lam_full, args)
+        G = G_full[keep]
+        res = G @ v + phit_full[keep]
+        Gm = G * inv_m
+        corr = inv_m * (G.T @ np.linalg.solve(Gm @ G.T, res))
+        for i in range(nv):
+            v[i] -= corr[i]
+    kinematic_rates(q, v, yp[:nq])
