@@ -17,4 +17,5 @@ from .results import Results
 from .simulate import SimulationError, simulate
 from .statics import static_equilibrium
 
-__all__ = ["Event", "Model", "Results", "SimulationError", "simulate", "static_equilibrium", "timefn"]
+__all__ = ["Event", "Model", "Results", "SimulationError", "simulate", "static_equilibrium",
+           "timefn"]

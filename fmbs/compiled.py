@@ -18,8 +18,7 @@ from .forces.bushing import _bushing_jit
 from .forces.spring_damper import _spring_damper_jit
 from .formulations import _assemble
 from .joints.primitives import evaluate_rows, marker_states
-from .rotations import (quaternion_from_rotation_vector, quaternion_multiply,
-                        quaternion_rate_matrix)
+from .rotations import quaternion_from_rotation_vector, quaternion_multiply, quaternion_rate_matrix
 from .system import body_kinematics, inertial_forces, kinematic_rates
 from .timefn import _eval_table
 
@@ -152,8 +151,8 @@ def jacobian_jit(t, y, yp, cj, args, Jout):
     r1 = scratch[16]
     yy = scratch[17]
     colour_ptr, colour_bodies, rows_ptr, rows_idx, Mfull, inv_m, _ = jac
-    ggl, with_acc, o_v, o_a, o_lam, o_mu, o_mue, n = (layout[0], layout[1], layout[2], layout[3],
-                                                       layout[4], layout[5], layout[6], layout[7])
+    ggl, with_acc, o_v, o_a, o_lam, o_mu, o_mue = (layout[0], layout[1], layout[2], layout[3],
+                                                    layout[4], layout[5], layout[6])
     nb = mass.size
     nq = 7 * nb
     nv = 6 * nb
