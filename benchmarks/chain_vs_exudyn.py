@@ -30,6 +30,7 @@ def tip_position(q):
 
 def run_fmbs(formulation, tol, repeat=1):
     system = build_model().finalize()
+    simulate(system, 0.01, formulation=formulation, rtol=tol, atol=tol)  # compile / load cache
     best = None
     for _ in range(repeat):
         t0 = time.perf_counter()

@@ -34,6 +34,8 @@ def run(tolerances=TOLERANCES, formulations=("ggl", "index1")):
     ref = check_parameters()
     system = build_model().finalize()
     out = {"removed_equations": len(system.removed_rows)}
+    for form in formulations:  # compile / load the kernel cache outside the timings
+        simulate(system, 1e-4, formulation=form, rtol=1e-6, atol=1e-6)
     for form in formulations:
         out[form] = {}
         for tol in tolerances:

@@ -104,13 +104,18 @@ T_END = 0.03
 # --------------------------------------------------------------------------------------
 def default_reference_path() -> Path:
     """Path of ``andrews_squeezer.txt``: ``$FMBS_SHARED/reference/mbs/`` if the environment
-    variable ``FMBS_SHARED`` is set, else ``<repo>/../shared/reference/mbs/``."""
+    variable ``FMBS_SHARED`` is set, else the copy of shared/reference/mbs/andrews_squeezer.txt
+    kept in ``validation/reference/`` (tests check the copy against shared/ when it is there)."""
     shared = os.environ.get("FMBS_SHARED")
     if shared:
-        base = Path(shared)
-    else:
-        base = Path(__file__).resolve().parents[1].parent / "shared"
-    return base / "reference" / "mbs" / "andrews_squeezer.txt"
+        return Path(shared) / "reference" / "mbs" / "andrews_squeezer.txt"
+    return Path(__file__).resolve().parent / "reference" / "andrews_squeezer.txt"
+
+
+def shared_reference_path() -> Path:
+    """The original in ../shared beside the repository (may be absent outside the workplace)."""
+    return (Path(__file__).resolve().parents[1].parent / "shared" / "reference" / "mbs"
+            / "andrews_squeezer.txt")
 
 
 def load_parameters(path: str | os.PathLike | None = None) -> dict:

@@ -232,3 +232,10 @@ def test_idas(p, tol, min_scd):
     assert am.scd(res["q"], p["q_ref"]) == res["scd"]
     assert res["wall_s"] > 0 and res["wall_total_s"] >= res["wall_s"]
     assert res["stats"]["nsteps"] > 0
+
+
+def test_repository_copy_equals_shared_reference():
+    shared = am.shared_reference_path()
+    if not shared.is_file():
+        pytest.skip("shared/ is not beside this checkout")
+    assert am.default_reference_path().read_bytes() == shared.read_bytes()
