@@ -23,9 +23,10 @@ REDUNDANCY_TOL = 1e-8
 
 
 def apply_increment(q, dx):
-    """q ⊕ dx: translate CoMs by dx_v and rotate bodies by the body-fixed vectors dx_w."""
+    """q ⊕ dx: translate CoMs by dx_v and rotate bodies by the body-fixed vectors dx_w (the
+    spin angles of rotors, after the bodies' coordinates, are not touched)."""
     q = q.copy()
-    nb = q.size // 7
+    nb = dx.size // 6
     for b in range(nb):
         q[7 * b:7 * b + 3] += dx[6 * b:6 * b + 3]
         e = quaternion_multiply(q[7 * b + 3:7 * b + 7],
@@ -61,7 +62,7 @@ def assemble_positions(system, q, keep, tol, t=0.0):
     v = np.zeros(system.nv)
     w = tangent_weights(system, keep)
     sw = np.sqrt(w)
-    length = max(1.0, float(np.abs(q.reshape(-1, 7)[:, :3]).max()))
+    length = max(1.0, float(np.abs(q[:7 * system.n_bodies].reshape(-1, 7)[:, :3]).max()))
     phi_norm = np.inf
     for _ in range(MAX_ITERATIONS):
         system.keep_rows = np.arange(system.n_rows_full)
@@ -134,7 +135,7 @@ def project_velocities(system, t, q, v, keep=()):
 def assemble_initial_state(system, bodies, keep, tol=1e-10):
     """Set ``system.q0, v0`` and the redundancy information (see module docstring)."""
     nb = len(bodies)
-    q = np.empty(7 * nb)
+    q = np.zeros(system.nq)  # spin angles of rotors start at 0
     v = np.empty(6 * nb)
     for b, body in enumerate(bodies):
         r, e, vel, w_B = initial_body_state(body)
@@ -148,7 +149,7 @@ def assemble_initial_state(system, bodies, keep, tol=1e-10):
         phi, G, _, _ = system.constraint_terms(0.0, q, v)
         rows = independent_rows(G)
         removed = np.setdiff1d(np.arange(system.n_rows_full), rows)
-        length = max(1.0, float(np.abs(q.reshape(-1, 7)[:, :3]).max()))
+        length = max(1.0, float(np.abs(q[:7 * nb].reshape(-1, 7)[:, :3]).max()))
         bad = [i for i in removed if abs(phi[i]) > 1e3 * tol * length]
         if bad:
             raise ValueError(f"model '{system.name}': inconsistent constraints: "

@@ -74,9 +74,10 @@ def build_args(dae):
     tf = s.time_functions
     model = (s.mass, s.J, s.gravity, s.marker_body, s.marker_s, s.marker_R, s.row_kind,
              s.row_mi, s.row_mj, s.row_ai, s.row_bj, s.row_drv, s.keep_rows, tf.breaks,
-             tf.coeffs, tf.first_piece, tf.harmonics)
-    scratch = (s._r, s._R, s._vel, s._w, s._mP, s._mA, s._mS, s._mV, s._mW, s._phi, s._G,
-               s._phit, s._gamma, s._fvals, s._f, np.zeros(L.n), np.zeros(L.n), np.zeros(L.n))
+             tf.coeffs, tf.first_piece, tf.harmonics, s.w_mask, s.spin_body, s.spin_axis)
+    scratch = (s._r, s._R, s._vel, s._w, s._wc, s._mP, s._mA, s._mS, s._mV, s._mW, s._phi,
+               s._G, s._phit, s._gamma, s._fvals, s._f, np.zeros(L.n), np.zeros(L.n),
+               np.zeros(L.n))
     inv_m = np.empty(s.nv)
     for b in range(s.n_bodies):
         inv_m[6 * b:6 * b + 3] = 1.0 / s.mass[b]
@@ -97,17 +98,19 @@ def build_args(dae):
 def evaluate_system(t, q, v, lam_full, args):
     """Kinematics, constraint rows and generalised forces into the scratch arrays."""
     model, fams, chans, scratch, layout, jac = args
-    (mass, J, gravity, mb, ms, mR, kind, mi, mj, ai, bj, drv, keep, tb, tc, tfp, th) = model
-    (r, R, vel, w, P, A, S, V, W, phi, G, phit, gamma, fvals, f, _, _, _) = scratch
+    (mass, J, gravity, mb, ms, mR, kind, mi, mj, ai, bj, drv, keep, tb, tc, tfp, th, w_mask,
+     spin_body, spin_axis) = model
+    (r, R, vel, w, wc, P, A, S, V, W, phi, G, phit, gamma, fvals, f, _, _, _) = scratch
     spring, bushing, stop, damper, applied = fams
     ch_s, ch_b, ch_st, ch_d, ch_a = chans
-    body_kinematics(q, v, r, R, vel, w)
-    marker_states(mb, ms, mR, r, R, vel, w, P, A, S, V, W)
+    body_kinematics(q, v, w_mask, r, R, vel, w, wc)
+    marker_states(mb, ms, mR, r, R, vel, wc, P, A, S, V, W)
     if fvals.shape[0] > 0:
         _eval_table(tb, tc, tfp, th, t, fvals)
-    evaluate_rows(kind, mi, mj, ai, bj, drv, mb, P, A, S, V, W, R, fvals, phi, G, phit, gamma)
+    evaluate_rows(kind, mi, mj, ai, bj, drv, mb, P, A, S, V, W, R, w_mask, fvals, phi, G, phit,
+                  gamma)
     f[:, :] = 0.0
-    inertial_forces(mass, J, gravity, w, f)
+    inertial_forces(mass, J, gravity, w, wc, f)
     _spring_damper_jit(*spring, mb, P, V, r, R, f, ch_s)
     _bushing_jit(*bushing, mb, P, A, V, W, r, R, f, ch_b)
     _bump_stop_jit(*stop, mb, P, A, V, W, r, R, f, ch_st)
@@ -121,10 +124,11 @@ def residual_jit(t, y, yp, args, out):
     model, fams, chans, scratch, layout, jac = args
     mass, J = model[0], model[1]
     keep = model[12]
-    (r, R, vel, w, P, A, S, V, W, phi, G, phit, gamma, fvals, f, _, _, _) = scratch
+    w_mask, spin_body, spin_axis = model[17], model[18], model[19]
+    (r, R, vel, w, wc, P, A, S, V, W, phi, G, phit, gamma, fvals, f, _, _, _) = scratch
     ggl, with_acc, o_v, o_a, o_lam, o_mu, o_mue, n = (layout[0], layout[1], layout[2], layout[3],
                                                        layout[4], layout[5], layout[6], layout[7])
-    nq = 7 * mass.size
+    nq = 7 * mass.size + spin_body.size
     nv = 6 * mass.size
     m = keep.size
     q = y[:nq]
@@ -136,8 +140,8 @@ def residual_jit(t, y, yp, args, out):
     evaluate_system(t, q, v, lam_full, args)
     a = y[o_a:o_a + nv] if with_acc == 1 else yp[nq:nq + nv]
     _assemble(ggl == 1, q, v, a, lam, y[o_mu:o_mue], y[o_mue:n], yp[:nq], yp[nq:nq + nv],
-              with_acc == 1, keep, phi, G, phit, gamma, f.reshape(-1), mass, J, out, o_v, o_a,
-              o_lam, o_mu, o_mue)
+              with_acc == 1, keep, phi, G, phit, gamma, f.reshape(-1), mass, J, w_mask, spin_body,
+              spin_axis, out, o_v, o_a, o_lam, o_mu, o_mue)
 
 
 @njit(cache=True)
@@ -146,15 +150,15 @@ def jacobian_jit(t, y, yp, cj, args, Jout):
     model, fams, chans, scratch, layout, jac = args
     mass = model[0]
     keep = model[12]
-    G_full = scratch[10]
-    r0 = scratch[15]
-    r1 = scratch[16]
-    yy = scratch[17]
+    G_full = scratch[11]
+    r0 = scratch[16]
+    r1 = scratch[17]
+    yy = scratch[18]
     colour_ptr, colour_bodies, rows_ptr, rows_idx, Mfull, inv_m, _ = jac
     ggl, with_acc, o_v, o_a, o_lam, o_mu, o_mue = (layout[0], layout[1], layout[2], layout[3],
                                                     layout[4], layout[5], layout[6])
     nb = mass.size
-    nq = 7 * nb
+    nq = 7 * nb + model[18].size
     nv = 6 * nb
     m = keep.size
     Jout[:, :] = 0.0
@@ -221,7 +225,7 @@ def jacobian_jit(t, y, yp, cj, args, Jout):
 
 @njit(cache=True)
 def apply_increment_jit(q, dx):
-    for b in range(q.size // 7):
+    for b in range(dx.size // 6):
         for k in range(3):
             q[7 * b + k] += dx[6 * b + k]
         e = quaternion_multiply(q[7 * b + 3:7 * b + 7],
@@ -237,11 +241,12 @@ def project_jit(t, y, yp, args):
     model, fams, chans, scratch, layout, jac = args
     mass = model[0]
     keep = model[12]
-    phi_full, G_full, phit_full = scratch[9], scratch[10], scratch[11]
+    w_mask, spin_body, spin_axis = model[17], model[18], model[19]
+    phi_full, G_full, phit_full = scratch[10], scratch[11], scratch[12]
     inv_m = jac[5]
     tol = jac[6][0]
     nb = mass.size
-    nq = 7 * nb
+    nq = 7 * nb + spin_body.size
     nv = 6 * nb
     m = keep.size
     q = y[:nq]
@@ -267,4 +272,4 @@ def project_jit(t, y, yp, args):
         corr = inv_m * (G.T @ np.linalg.solve(Gm @ G.T, res))
         for i in range(nv):
             v[i] -= corr[i]
-    kinematic_rates(q, v, yp[:nq])
+    kinematic_rates(q, v, w_mask, spin_body, spin_axis, yp[:nq])

@@ -47,7 +47,7 @@ PROJECTION_MAX_ITER = 3
 
 @njit(cache=True)
 def _assemble(ggl, q, v, a, lam, mu, mue, yp_q, yp_v, with_acc, keep, phi, G, phit, gamma,
-              f, mass, J, out, o_v, o_a, o_lam, o_mu, o_mue):
+              f, mass, J, w_mask, spin_body, spin_axis, out, o_v, o_a, o_lam, o_mu, o_mue):
     """Fill the residual of either form (see the module docstring) from the kernels' output."""
     nb = mass.size
     nv = 6 * nb
@@ -84,12 +84,16 @@ def _assemble(ggl, q, v, a, lam, mu, mue, yp_q, yp_v, with_acc, keep, phi, G, ph
         for k in range(3):
             out[7 * b + k] = yp_q[7 * b + k] - vs[6 * b + k]
         L = quaternion_rate_matrix(q[7 * b + 3:7 * b + 7])
+        w0 = vs[6 * b + 3] * w_mask[b, 0]
+        w1 = vs[6 * b + 4] * w_mask[b, 1]
+        w2 = vs[6 * b + 5] * w_mask[b, 2]
         for k in range(4):
-            h = 0.5 * (L[k, 0] * vs[6 * b + 3] + L[k, 1] * vs[6 * b + 4]
-                       + L[k, 2] * vs[6 * b + 5])
+            h = 0.5 * (L[k, 0] * w0 + L[k, 1] * w1 + L[k, 2] * w2)
             out[7 * b + 3 + k] = yp_q[7 * b + 3 + k] - h
             if ggl:
                 out[7 * b + 3 + k] -= q[7 * b + 3 + k] * mue[b]
+    for i in range(spin_body.size):  # cyclic spin angles of rotors
+        out[7 * nb + i] = yp_q[7 * nb + i] - vs[6 * spin_body[i] + 3 + spin_axis[i]]
     # constraints
     for r in range(m):
         row = keep[r]
@@ -189,6 +193,7 @@ class MultibodyDAE:
         L = self.L
         s = np.zeros(L.n)
         s[L.sl_q] = 1.0
+        s[7 * L.nb:L.nq] = 0.0  # cyclic spin angles of rotors (system.py)
         s[L.sl_v] = 1.0
         if self.accelerations:
             s[L.sl_a] = 1.0
@@ -280,8 +285,9 @@ class MultibodyDAE:
         ggl = self.formulation == "ggl"
         _assemble(ggl, q, v, a, lam, y[L.sl_mu], y[L.sl_mue], yp[L.sl_q], yp[L.sl_v],
                   self.accelerations, sys_.keep_rows, sys_._phi, sys_._G, sys_._phit,
-                  sys_._gamma, f, sys_.mass, sys_.J, out, L.sl_v.start, L.sl_a.start,
-                  L.sl_lam.start, L.sl_mu.start, L.sl_mue.start)
+                  sys_._gamma, f, sys_.mass, sys_.J, sys_.w_mask, sys_.spin_body,
+                  sys_.spin_axis, out, L.sl_v.start, L.sl_a.start, L.sl_lam.start,
+                  L.sl_mu.start, L.sl_mue.start)
         return out
 
     # -------------------------------------------------------------- Jacobian
@@ -312,6 +318,8 @@ class MultibodyDAE:
                     rows_of[b] += list(range(L.sl_a.start + 6 * c, L.sl_a.start + 6 * c + 6))
             if self.formulation == "ggl":
                 rows_of[b].append(L.sl_mue.start + b)
+        for i, b in enumerate(sys_.spin_body):
+            rows_of[b].append(7 * nb + i)
         for r_red, r in enumerate(sys_.keep_rows):
             for b in {sys_.marker_body[sys_.row_mi[r]], sys_.marker_body[sys_.row_mj[r]]}:
                 if b >= 0:
@@ -388,7 +396,7 @@ class MultibodyDAE:
         if self.formulation == "ggl":
             q = y[L.sl_q]
             m0 = L.sl_mu.start
-            HGt = np.zeros((L.nq, L.m))
+            HGt = np.zeros((L.nq, L.m))  # the rows of spin angles stay zero
             for b in range(L.nb):
                 HGt[7 * b:7 * b + 3] = G.T[6 * b:6 * b + 3]
                 Lb = quaternion_rate_matrix(q[7 * b + 3:7 * b + 7])
@@ -423,7 +431,7 @@ class MultibodyDAE:
         yp = yp.copy()
         q = y[L.sl_q].copy()
         v = y[L.sl_v].copy()
-        e = q.reshape(-1, 7)[:, 3:]
+        e = q[:7 * L.nb].reshape(-1, 7)[:, 3:]
         e /= np.linalg.norm(e, axis=1)[:, None]
         if L.m:
             for _ in range(PROJECTION_MAX_ITER):

@@ -69,7 +69,9 @@ class Body:
     """A rigid body. ``inertia`` is about the centre of mass in body axes (3×3 or its 3 diagonal
     entries), ``com`` the centre of mass in the body frame. Initial pose and velocity refer to the
     body frame: ``position`` of its origin and ``orientation`` R_WB in world axes, ``velocity`` of
-    its origin and ``angular_velocity`` in world axes."""
+    its origin and ``angular_velocity`` in world axes. ``spin_axis`` ('x', 'y' or 'z') marks an
+    axisymmetric body (a wheelset, a rotor) whose rotation angle about that body axis is cyclic:
+    it is left out of the error test, so the step size need not resolve the spin."""
 
     name: str
     mass: float
@@ -80,6 +82,7 @@ class Body:
     velocity: np.ndarray
     angular_velocity: np.ndarray
     free: bool = False
+    spin_axis: str | None = None
     markers: dict = field(default_factory=dict)
     model: Model | None = None
 
@@ -195,8 +198,9 @@ class Model:
     # ----------------------------------------------------------------- bodies and markers
     def add_body(self, name, *, mass, inertia, com=(0.0, 0.0, 0.0), position=(0.0, 0.0, 0.0),
                  orientation=None, velocity=(0.0, 0.0, 0.0), angular_velocity=(0.0, 0.0, 0.0),
-                 free=False):
-        """Add a rigid body (see ``Body``). ``free=True`` allows a body without any connection."""
+                 free=False, spin_axis=None):
+        """Add a rigid body (see ``Body``). ``free=True`` allows a body without any connection;
+        ``spin_axis`` marks a cyclic spin (axisymmetric bodies only, checked by finalize)."""
         if not isinstance(name, str) or not name or "." in name or "/" in name:
             raise ValueError(f"body name must be a non-empty string without '.' or '/', "
                              f"got {name!r}.")
@@ -217,7 +221,11 @@ class Model:
         b = Body(name, mass, inertia, _vector(com, f"{label} com"),
                  _vector(position, f"{label} position"), R,
                  _vector(velocity, f"{label} velocity"),
-                 _vector(angular_velocity, f"{label} angular_velocity"), bool(free), model=self)
+                 _vector(angular_velocity, f"{label} angular_velocity"), bool(free),
+                 spin_axis=spin_axis, model=self)
+        if spin_axis not in (None, "x", "y", "z"):
+            raise ValueError(f"{label}: `spin_axis` must be None, 'x', 'y' or 'z', got "
+                             f"{spin_axis!r}.")
         self.bodies[name] = b
         return b
 

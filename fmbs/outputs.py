@@ -12,7 +12,7 @@ import numpy as np
 
 from .joints.library import JOINT_COORDINATES
 from .results import ChannelSpec
-from .rotations import cross
+from .rotations import cross, quaternion_from_rotation_vector, quaternion_multiply
 
 XYZ = ("x", "y", "z")
 
@@ -66,6 +66,12 @@ class OutputRecorder:
                        ChannelSpec("system/constraint_residual", "m", (),
                                    "max |Φ| over the position constraints")]
         self._angles = {}
+        self._spin = {int(b): (int(k), i) for i, (b, k) in
+                      enumerate(zip(system.spin_body, system.spin_axis))}
+        for b, (k, i) in self._spin.items():
+            self.specs.append(ChannelSpec(f"body/{system.body_names[b]}/spin_angle", "rad", (),
+                                          f"rotation about body axis {'xyz'[k]} relative to "
+                                          f"the carrier frame"))
 
     def _marker_axes(self, marker_id, q):
         s = self.system
@@ -90,7 +96,12 @@ class OutputRecorder:
             out[f"body/{name}/position"] = s._r[b] - c_W
             out[f"body/{name}/velocity"] = s._vel[b] - cross(w_W, c_W)
             out[f"body/{name}/angular_velocity"] = w_W
-            out[f"body/{name}/quaternion"] = q[7 * b + 3:7 * b + 7].copy()
+            e = q[7 * b + 3:7 * b + 7].copy()
+            if b in self._spin:  # rotor: body = carrier rotated by the spin angle
+                k, i = self._spin[b]
+                e = quaternion_multiply(e, quaternion_from_rotation_vector(
+                    np.eye(3)[k] * q[7 * s.n_bodies + i]))
+            out[f"body/{name}/quaternion"] = e
         for name, j, rows in self.joints:
             mi = s.row_mi[rows[0]]
             mj = s.row_mj[rows[0]]
@@ -128,6 +139,8 @@ class OutputRecorder:
                     out[f"force/{name}/{suffix}"] = (ch[e, k] if not comps
                                                      else ch[e, k:k + n].copy())
                     k += n
+        for b, (k, i) in self._spin.items():
+            out[f"body/{s.body_names[b]}/spin_angle"] = q[7 * s.n_bodies + i]
         T, V = s.energy(q, v)
         out["system/energy"] = np.array([T, V, T + V])
         out["system/constraint_residual"] = np.abs(phi).max() if phi.size else 0.0

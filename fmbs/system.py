@@ -5,6 +5,15 @@ Coordinates (DESIGN.md, decision 3). Per body b:
 - q_b = (r, e): centre-of-mass position in world axes (3) and a unit quaternion (4);
 - v_b = (v, w_B): centre-of-mass velocity in world axes (3) and body-fixed angular velocity (3).
 
+Rotors (bodies with a ``spin_axis``, axisymmetric) use a carrier frame C that follows the body
+except for the spin about the axis a (a Resal frame, as railway codes treat wheelsets): e is
+the carrier's quaternion, w = (w_C + ω_a a) in carrier axes with ω_a the total spin rate and
+w_C ⊥ a the carrier's angular velocity; the spin angle φ (φ̇ = ω_a) is an extra, cyclic
+position coordinate stored after those of all bodies (q = [7 per body | φ per rotor]). Nothing
+depends on φ, so it is left out of the error test and of linearisations; markers are fixed in
+the carrier, the inertia J is constant there, and Euler's law in the carrier reads
+J ẇ + w_C × (J w) = τ (Magnus, *Kreisel*, 1971, §3.3).
+
 With these the mass matrix is constant and block-diagonal, M_b = diag(m I, J_B), the
 Newton–Euler equations are M v̇ = f − Gᵀλ with f containing the gyroscopic torque −w×Jw, and
 the kinematic equations are ṙ = v, ė = ½ L(e) w_B (rotations.py). Constraints Φ(q, t) = 0 have
@@ -28,40 +37,48 @@ TRIANGLE_TOL = 1e-9  # relative tolerance of the inertia triangle inequality
 
 
 @njit(cache=True)
-def body_kinematics(q, v, r, R, vel, w_B):
-    """Unpack q, v of all bodies into r (nb×3), R (nb×3×3), vel (nb×3), w_B (nb×3)."""
+def body_kinematics(q, v, w_mask, r, R, vel, w_B, w_C):
+    """Unpack q, v of all bodies into r (nb×3), R (nb×3×3), vel (nb×3), the angular velocity
+    w_B (nb×3) and that of the frame the markers are fixed in, w_C = w_B·w_mask (the spin
+    removed for rotors)."""
     nb = r.shape[0]
     for b in range(nb):
         r[b] = q[7 * b:7 * b + 3]
         R[b] = rotation_matrix(q[7 * b + 3:7 * b + 7])
         vel[b] = v[6 * b:6 * b + 3]
         w_B[b] = v[6 * b + 3:6 * b + 6]
+        for k in range(3):
+            w_C[b, k] = w_B[b, k] * w_mask[b, k]
 
 
 @njit(cache=True)
-def inertial_forces(mass, J, gravity, w_B, f):
-    """Gravity m g and gyroscopic torque −w×(J w) of every body into f (nb×6)."""
+def inertial_forces(mass, J, gravity, w_B, w_C, f):
+    """Gravity m g and gyroscopic torque −w_C×(J w_B) of every body into f (nb×6)."""
     for b in range(mass.size):
         for k in range(3):
             f[b, k] += mass[b] * gravity[k]
         Jw = J[b] @ w_B[b]
-        w = w_B[b]
+        w = w_C[b]
         f[b, 3] -= w[1] * Jw[2] - w[2] * Jw[1]
         f[b, 4] -= w[2] * Jw[0] - w[0] * Jw[2]
         f[b, 5] -= w[0] * Jw[1] - w[1] * Jw[0]
 
 
 @njit(cache=True)
-def kinematic_rates(q, v, out):
-    """out = H(q) v: ṙ = v, ė = ½ L(e) w_B for every body."""
-    nb = q.size // 7
+def kinematic_rates(q, v, w_mask, spin_body, spin_axis, out):
+    """out = H(q) v: ṙ = v, ė = ½ L(e) w_C for every body, φ̇ = ω_a for every rotor."""
+    nb = w_mask.shape[0]
     for b in range(nb):
         for k in range(3):
             out[7 * b + k] = v[6 * b + k]
         L = quaternion_rate_matrix(q[7 * b + 3:7 * b + 7])
-        w = v[6 * b + 3:6 * b + 6]
+        w0 = v[6 * b + 3] * w_mask[b, 0]
+        w1 = v[6 * b + 4] * w_mask[b, 1]
+        w2 = v[6 * b + 5] * w_mask[b, 2]
         for k in range(4):
-            out[7 * b + 3 + k] = 0.5 * (L[k, 0] * w[0] + L[k, 1] * w[1] + L[k, 2] * w[2])
+            out[7 * b + 3 + k] = 0.5 * (L[k, 0] * w0 + L[k, 1] * w1 + L[k, 2] * w2)
+    for i in range(spin_body.size):
+        out[7 * nb + i] = v[6 * spin_body[i] + 3 + spin_axis[i]]
 
 
 @njit(cache=True)
@@ -82,7 +99,14 @@ class System:
         self.model = model
         self.body_names = [b.name for b in bodies]
         self.n_bodies = nb = len(bodies)
-        self.nq = 7 * nb
+        rotors = [(k, "xyz".index(b.spin_axis)) for k, b in enumerate(bodies)
+                  if b.spin_axis is not None]
+        self.spin_body = np.array([k for k, _ in rotors], dtype=np.int64)
+        self.spin_axis = np.array([a for _, a in rotors], dtype=np.int64)
+        self.w_mask = np.ones((nb, 3))
+        for k, a in rotors:
+            self.w_mask[k, a] = 0.0
+        self.nq = 7 * nb + len(rotors)
         self.nv = 6 * nb
         self.mass = np.array([b.mass for b in bodies], dtype=float)
         self.J = np.array([b.inertia for b in bodies], dtype=float).reshape(nb, 3, 3)
@@ -105,6 +129,7 @@ class System:
         self._R = np.zeros((nb, 3, 3))
         self._vel = np.zeros((nb, 3))
         self._w = np.zeros((nb, 3))
+        self._wc = np.zeros((nb, 3))
         self._phi = np.zeros(self.n_rows_full)
         self._G = np.zeros((self.n_rows_full, self.nv))
         self._phit = np.zeros(self.n_rows_full)
@@ -121,6 +146,7 @@ class System:
         self.q0 = None
         self.v0 = None
 
+
     # ---------------------------------------------------------------- sizes and names
     @property
     def n_constraints(self):
@@ -136,14 +162,15 @@ class System:
         for b in self.body_names:
             q += [f"{b}.{c}" for c in ("x", "y", "z", "e0", "e1", "e2", "e3")]
             v += [f"{b}.{c}" for c in ("vx", "vy", "vz", "wx", "wy", "wz")]
+        q += [f"{self.body_names[b]}.spin" for b in self.spin_body]
         lam = [f"{e}.{eq}" for e, eq in self.constraint_labels]
         return {"q": q, "v": v, "lam": lam}
 
     # ---------------------------------------------------------------- kernels
     def _kinematics(self, q, v):
-        body_kinematics(q, v, self._r, self._R, self._vel, self._w)
+        body_kinematics(q, v, self.w_mask, self._r, self._R, self._vel, self._w, self._wc)
         marker_states(self.marker_body, self.marker_s, self.marker_R, self._r, self._R,
-                      self._vel, self._w, self._mP, self._mA, self._mS, self._mV, self._mW)
+                      self._vel, self._wc, self._mP, self._mA, self._mS, self._mV, self._mW)
 
     def _time_functions(self, t):
         if self._fvals.shape[0]:
@@ -153,7 +180,7 @@ class System:
         self._time_functions(t)
         evaluate_rows(self.row_kind, self.row_mi, self.row_mj, self.row_ai, self.row_bj,
                       self.row_drv, self.marker_body, self._mP, self._mA, self._mS, self._mV,
-                      self._mW, self._R, self._fvals, self._phi, self._G, self._phit,
+                      self._mW, self._R, self.w_mask, self._fvals, self._phi, self._G, self._phit,
                       self._gamma)
 
     def constraint_terms(self, t, q, v):
@@ -171,7 +198,7 @@ class System:
     def _forces_kinematics_done(self, t, lam_full):
         f = self._f
         f[:] = 0.0
-        inertial_forces(self.mass, self.J, self.gravity, self._w, f)
+        inertial_forces(self.mass, self.J, self.gravity, self._w, self._wc, f)
         for fam, ch in zip(self.families, self._ch):
             fam.evaluate(t, self.marker_body, self._mP, self._mA, self._mV, self._mW, self._r,
                          self._R, self._fvals, lam_full, f, ch)
@@ -196,7 +223,7 @@ class System:
 
     def kinematic_rates(self, q, v):
         out = np.empty(self.nq)
-        kinematic_rates(q, v, out)
+        kinematic_rates(q, v, self.w_mask, self.spin_body, self.spin_axis, out)
         return out
 
     def accelerations(self, t, q, v, lam_guess=None, iterations=20):
@@ -265,6 +292,27 @@ def _check_body(b):
                          f"inequality I1 + I2 ≥ I3: no real mass distribution has them.")
 
 
+def _check_spin_axis(b):
+    """A cyclic spin needs a body that looks the same at every spin angle: inertia symmetric
+    about the axis through the CoM, and every marker origin on that axis."""
+    k = "xyz".index(b.spin_axis)
+    others = [i for i in range(3) if i != k]
+    J = b.inertia
+    scale = np.abs(J).max()
+    off = [J[k, others[0]], J[k, others[1]], J[others[0], others[1]]]
+    if (abs(J[others[0], others[0]] - J[others[1], others[1]]) > 1e-9 * scale
+            or max(abs(x) for x in off) > 1e-9 * scale):
+        raise ValueError(f"body '{b.name}': spin_axis '{b.spin_axis}' needs an inertia tensor "
+                         f"symmetric about that axis (equal transverse moments, no products), "
+                         f"got\n{J}")
+    for m in b.markers.values():
+        radial = (m.position - b.com)[others]
+        if np.abs(radial).max() > 1e-12 * max(1.0, np.abs(m.position).max()):
+            raise ValueError(f"marker '{m.path}': off the spin axis '{b.spin_axis}' of body "
+                             f"'{b.name}' (radial offset {radial}); elements attached off the "
+                             f"axis would make the spin angle matter.")
+
+
 def _check_connected(model):
     used = set()
     for j in model.joints.values():
@@ -288,6 +336,8 @@ def build_system(model, *, assemble=True, keep=(), tol=1e-10):
     bodies = list(model.bodies.values())
     for b in bodies:
         _check_body(b)
+        if b.spin_axis is not None:
+            _check_spin_axis(b)
     _check_connected(model)
     index = {b.name: k for k, b in enumerate(bodies)}
     for name in keep:

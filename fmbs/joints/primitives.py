@@ -57,17 +57,19 @@ def marker_states(marker_body, marker_s, marker_R, r, R, vel, w_B, P, A, S, V, W
 
 
 @njit(inline="always")
-def _add_row(G, row, b, cv, cw_W, R):
+def _add_row(G, row, b, cv, cw_W, R, w_mask):
+    """Add the row's coefficients of body b: cv for its velocity, cw_W (world) for its angular
+    velocity, mapped to body axes; a rotor's spin (w_mask 0) moves no marker."""
     if b >= 0:
         c = 6 * b
         cw_B = matTvec(R, b, cw_W)
         for k in range(3):
             G[row, c + k] += cv[k]
-            G[row, c + 3 + k] += cw_B[k]
+            G[row, c + 3 + k] += cw_B[k] * w_mask[b, k]
 
 
 @njit(cache=True)
-def evaluate_rows(kind, mi, mj, ai, bj, drv, marker_body, P, A, S, V, W, R, fvals,
+def evaluate_rows(kind, mi, mj, ai, bj, drv, marker_body, P, A, S, V, W, R, w_mask, fvals,
                   phi, G, phit, gamma):
     """Fill Φ, G, Φ_t, γ for every primitive row from the marker states.
 
@@ -96,8 +98,8 @@ def evaluate_rows(kind, mi, mj, ai, bj, drv, marker_body, P, A, S, V, W, R, fval
             b = col3(A, j, bj[row])
             axb = cross(a, b)
             phi[row] = dot(a, b)
-            _add_row(G, row, b_i, zero, axb, R)
-            _add_row(G, row, b_j, zero, scale(-1.0, axb), R)
+            _add_row(G, row, b_i, zero, axb, R, w_mask)
+            _add_row(G, row, b_j, zero, scale(-1.0, axb), R, w_mask)
             wa = cross(w_i, a)
             wb = cross(w_j, b)
             phit[row] = 0.0
@@ -108,8 +110,8 @@ def evaluate_rows(kind, mi, mj, ai, bj, drv, marker_body, P, A, S, V, W, R, fval
             s_j = row3(S, j)
             d = sub(row3(P, j), row3(P, i))
             phi[row] = dot(a, d) - f
-            _add_row(G, row, b_i, scale(-1.0, a), cross(a, add(d, s_i)), R)
-            _add_row(G, row, b_j, a, cross(s_j, a), R)
+            _add_row(G, row, b_i, scale(-1.0, a), cross(a, add(d, s_i)), R, w_mask)
+            _add_row(G, row, b_j, a, cross(s_j, a), R, w_mask)
             phit[row] = -fd
             wa = cross(w_i, a)
             dd = sub(row3(V, j), row3(V, i))
@@ -127,8 +129,8 @@ def evaluate_rows(kind, mi, mj, ai, bj, drv, marker_body, P, A, S, V, W, R, fval
             ys = cross(yi, xj)  # ds/dw_i (world); ds/dw_j = −ys
             xs = cross(xi, xj)
             cw = sub(scale(cf, ys), scale(sf, xs))
-            _add_row(G, row, b_i, zero, cw, R)
-            _add_row(G, row, b_j, zero, scale(-1.0, cw), R)
+            _add_row(G, row, b_i, zero, cw, R, w_mask)
+            _add_row(G, row, b_j, zero, scale(-1.0, cw), R, w_mask)
             wij = sub(w_i, w_j)
             s_dot = dot(wij, ys)
             c_dot = dot(wij, xs)

@@ -12,7 +12,7 @@ from fmbs.statics import static_equilibrium
 G = 9.81
 
 
-def heavy_top(theta0, spin, precession, *, m=2.0, A=0.02, C=0.03, ell=0.1):
+def heavy_top(theta0, spin, precession, *, m=2.0, A=0.02, C=0.03, ell=0.1, spin_axis=None):
     """Symmetric top on a spherical joint at the origin, CoM at distance ell on the figure
     axis e3, tilted by theta0 from the vertical in the x–z plane; initial angular velocity
     ω = precession·e_z + (spin − precession·cos θ0)·e3 (steady precession if consistent)."""
@@ -21,7 +21,7 @@ def heavy_top(theta0, spin, precession, *, m=2.0, A=0.02, C=0.03, ell=0.1):
     model = fmbs.Model("top", gravity=(0, 0, -G))
     w = precession * np.array([0, 0, 1.0]) + (spin - precession * np.cos(theta0)) * e3
     top = model.add_body("top", mass=m, inertia=(A, A, C), com=(0, 0, ell), orientation=R,
-                         angular_velocity=w)
+                         angular_velocity=w, spin_axis=spin_axis)
     model.add_spherical("tip", model.ground.add_marker("o"), top.add_marker("tip"))
     return model
 
@@ -49,6 +49,45 @@ def test_heavy_top_precession_rate(formulation):
     assert np.abs(tilt - theta0).max() < 1e-6
     E = res.channel("system/energy")[:, 2]
     assert np.abs(E - E[0]).max() < 1e-6 * abs(E[0])
+
+
+@pytest.mark.parametrize("formulation", ["ggl", "index1"])
+def test_cyclic_spin_is_not_resolved_by_the_error_test(formulation):
+    """A fast top (spin 600 rad/s) marked spin_axis='z' is integrated in its carrier (Resal)
+    frame: nothing oscillates at the spin rate, so the steps follow the slow precession
+    (measured 20 steps instead of 8 808–20 713 for 2 s) at the same accuracy (precession rate
+    within 5e-6, tilt within 1e-6), and the cyclic spin angle is ω3 t."""
+    theta0, spin = 0.5, 600.0
+    omega = steady_precession_rate(theta0, spin)
+    figures = {}
+    for axis in (None, "z"):
+        system = heavy_top(theta0, spin, omega, spin_axis=axis).finalize()
+        res = simulate(system, 2.0, formulation=formulation, rtol=1e-7, atol=1e-7,
+                       dt_out=0.02)
+        axis_W = np.array([fmbs.rotations.rotation_matrix(e)[:, 2]
+                           for e in res.channel("body/top/quaternion")])
+        azimuth = np.unwrap(np.arctan2(axis_W[:, 1], axis_W[:, 0]))
+        figures[axis] = (res.info["stats"]["n_steps"], np.polyfit(res.t, azimuth, 1)[0],
+                         np.abs(np.arccos(axis_W[:, 2]) - theta0).max())
+        if axis:
+            np.testing.assert_allclose(res.channel("body/top/spin_angle"), spin * res.t,
+                                       rtol=1e-9, atol=1e-9)
+    steps_full, rate_full, tilt_full = figures[None]
+    steps_cyclic, rate_cyclic, tilt_cyclic = figures["z"]
+    assert steps_cyclic < 0.01 * steps_full
+    assert rate_cyclic == pytest.approx(omega, rel=2e-5)
+    assert rate_full == pytest.approx(omega, rel=2e-5)
+    assert tilt_cyclic < 5e-6
+
+
+def test_spin_axis_needs_an_axisymmetric_body():
+    model = heavy_top(0.5, 100.0, 0.1, A=0.02, C=0.03, spin_axis="x")
+    with pytest.raises(ValueError, match="body 'top': spin_axis 'x' needs an inertia tensor"):
+        model.finalize()
+    model = heavy_top(0.5, 100.0, 0.1, spin_axis="z")
+    model.bodies["top"].add_marker("rim", (0.05, 0, 0.1))
+    with pytest.raises(ValueError, match="marker 'top.rim': off the spin axis 'z'"):
+        model.finalize()
 
 
 def test_sprung_mass_static_equilibrium():

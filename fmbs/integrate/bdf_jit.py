@@ -1,0 +1,893 @@
+"""Numba-compiled variable-order BDF for ``F(t, y, y') = 0``: `solve_dae_jit`.
+
+The algorithm is that of `fmbs.integrate.bdf.BDF` (see its module docstring), step for
+step and operation for operation, so that a run reproduces ``solve_dae`` with the
+Python BDF to the last bit: the same predictor, simplified Newton iteration with rate
+carry-over and cj-ratio damping, Jacobian/LU reuse, error test with ``error_scale`` and
+``index2``, order and step selection, projection hook and dense output. The whole step
+loop, the finite-difference iteration matrix and the LAPACK calls run in machine code;
+Python is entered once per chunk of ``chunk_steps`` stored points.
+
+Bit-for-bit agreement rests on three facts (each checked by the tests):
+
+* the small matrix products, dot products and matrix-vector products go to BLAS through
+  ``np.dot`` in numba, as they do in NumPy (the OpenBLAS kernels of NumPy and SciPy
+  return identical results for these shapes);
+* the LU factorisation and solves are the same LAPACK ``dgetrf``/``dgetrs`` of
+  ``scipy.linalg`` (called here through ``scipy.linalg.cython_lapack``);
+* the only vectorised transcendental of the Python BDF, ``select_order``'s
+  ``array ** array``, is evaluated by calling NumPy's own ``power`` loop (it may differ
+  from the C library's ``pow`` in the last bit on SIMD builds); scalar powers are the
+  C library's ``pow`` in both. Should that loop be unavailable, the C ``pow`` is used
+  and results agree to rounding only (`NUMPY_POWER_LOOP` tells which).
+
+Not supported here (use ``solve_dae``): events, ``fixed_step``/``fixed_order``,
+``history``, NDF.
+"""
+
+import ctypes
+import math
+import time
+
+import numpy as np
+from numba import njit
+from numba.core.dispatcher import Dispatcher
+from numba.extending import get_cython_function_address
+
+from . import bdf as _bdf
+from .bdf import (
+    CJ_RATIO_TOL,
+    EARLY_DECREASE_BELOW,
+    ERROR_FAILURES_TO_ORDER_ONE,
+    MAX_FACTOR,
+    MAX_NEWTON_FAILURES,
+    MAX_ORDER,
+    MIN_DECREASE,
+    MIN_INCREASE,
+    NEWTON_CONVERGED,
+    NEWTON_DIVERGED,
+    NEWTON_FAILURE_FACTOR,
+    NEWTON_MAX_RATE,
+    NEWTON_MAXITER,
+    NEWTON_MIN_CARRIED_SS,
+    NEWTON_NONFINITE,
+    NEWTON_SS_AFTER_SETUP,
+    NEWTON_TOL_FACTOR,
+    bdf_coefficients,
+)
+from .common import (
+    EPS,
+    FD_MAX_REL_INCREMENT,
+    component_label,
+    nonfinite_kind,
+    select_initial_step,
+    validate_callable,
+    validate_component_names,
+    validate_error_scale,
+    validate_first_step,
+    validate_index2,
+    validate_int,
+    validate_positive,
+    validate_state,
+    validate_t_span,
+    validate_tol,
+)
+from .solve import DaeResult, _is_stop, _validate_t_eval
+
+__all__ = ["solve_dae_jit", "NUMPY_POWER_LOOP"]
+
+# ------------------------------------------------------------------------ state layout
+# Float state ``fs``.
+F_T, F_T_OLD, F_H, F_H_NEXT, F_H_USED, F_CJ_LU, F_SS, F_SS_CJ = 0, 1, 2, 3, 4, 5, 6, 7
+F_T_BOUND, F_MAX_STEP, F_MIN_STEP, F_RTOL = 8, 9, 10, 11
+F_FAIL_T, F_FAIL_H, F_FAIL_MIN_STEP, F_R_T, F_R_H, F_R_VAL = 12, 13, 14, 15, 16, 17
+N_FSTATE = 18
+# Integer state ``st``. NFEV..NNF are consecutive: they are the counters stored per point.
+I_ORDER, I_ORDER_USED, I_N_EQUAL, I_LU_OK, I_JAC_CURRENT = 0, 1, 2, 3, 4
+I_NFEV, I_NJEV, I_NLU, I_NSTEPS, I_NETF, I_NNF = 5, 6, 7, 8, 9, 10
+I_STATUS, I_IEVAL, I_MAX_ORDER, I_MAX_STEPS, I_N_ACTIVE, I_USE_TEVAL = 11, 12, 13, 14, 15, 16
+I_FAIL_CODE, I_FAIL_COUNT, I_R_CODE, I_R_COMP = 17, 18, 19, 20
+N_ISTATE = 21
+N_COUNTERS = 6
+COUNTER_NAMES = ("nfev", "njev", "nlu", "n_steps", "n_error_test_failures",
+                 "n_newton_failures")
+
+RUNNING, FINISHED, FAILED = 0, 1, -1
+FAIL_NONE, FAIL_MIN_STEP, FAIL_NEWTON, FAIL_MAX_STEPS = 0, 1, 2, 3
+# Reasons of a rejected step attempt (the ``reason`` strings of bdf.BDF._step_impl).
+R_NONE, R_ERROR_TEST, R_JAC_NONFINITE, R_SINGULAR = 0, 1, 2, 3
+R_RES_NONFINITE, R_CORR_NONFINITE, R_DIVERGED = 4, 5, 6
+
+# ------------------------------------------------------------------------ LAPACK, NumPy
+_vp = ctypes.c_void_p
+_dgetrf = ctypes.CFUNCTYPE(None, _vp, _vp, _vp, _vp, _vp, _vp)(
+    get_cython_function_address("scipy.linalg.cython_lapack", "dgetrf"))
+_dgetrs = ctypes.CFUNCTYPE(None, _vp, _vp, _vp, _vp, _vp, _vp, _vp, _vp, _vp)(
+    get_cython_function_address("scipy.linalg.cython_lapack", "dgetrs"))
+_ORD_N = ord("N")
+
+
+def _numpy_power_loop():
+    """NumPy's inner loop of ``power`` for float64 (``dd->d``) as a ctypes function.
+
+    Read from the public ``PyUFuncObject`` struct (``functions`` / ``data`` tables,
+    ``numpy/ufuncobject.h``) and checked against ``np.power`` on random data; None if
+    anything does not match.
+    """
+    try:
+        i = np.power.types.index("dd->d")
+        base = id(np.power)
+        ptr = ctypes.sizeof(ctypes.c_void_p)
+        # PyObject_HEAD (refcount, type), then int nin, nout, nargs, identity.
+        off = 2 * ptr + 4 * ctypes.sizeof(ctypes.c_int)
+        functions = ctypes.c_void_p.from_address(base + off).value
+        data = ctypes.c_void_p.from_address(base + off + ptr).value
+        fptr = ctypes.c_void_p.from_address(functions + i * ptr).value
+        dptr = 0 if data is None else (ctypes.c_void_p.from_address(data + i * ptr).value or 0)
+        loop = ctypes.CFUNCTYPE(None, _vp, _vp, _vp, _vp)(fptr)
+        rng = np.random.default_rng(12345)
+        for m in (1, 3, 40):
+            a = rng.uniform(1e-12, 1e3, m)
+            b = -1.0 / rng.integers(1, 8, m)
+            out = np.empty(m)
+            args = np.array([a.ctypes.data, b.ctypes.data, out.ctypes.data], dtype=np.intp)
+            dims = np.array([m], dtype=np.intp)
+            steps = np.full(3, 8, dtype=np.intp)
+            loop(args.ctypes.data, dims.ctypes.data, steps.ctypes.data, dptr)
+            if not np.array_equal(out, a ** b):
+                return None, 0
+        return loop, dptr
+    except Exception:  # pragma: no cover - any NumPy without the public struct
+        return None, 0
+
+
+_np_power, _NP_POWER_DATA = _numpy_power_loop()
+#: True when `select_order`'s powers are NumPy's own loop (bit-identical to ``BDF``).
+NUMPY_POWER_LOOP = _np_power is not None
+if not NUMPY_POWER_LOOP:  # pragma: no cover
+    def _np_power(args, dims, steps, data):  # noqa: F811 - placeholder, never called
+        pass
+
+
+@njit
+def _lu_factor(JT, piv, iw):
+    """LU of the matrix whose column-major storage is the C-order array ``JT``; info."""
+    iw[0] = JT.shape[0]
+    iw[1] = 0
+    _dgetrf(iw.ctypes, iw.ctypes, JT.ctypes, iw.ctypes, piv.ctypes, iw[1:].ctypes)
+    return iw[1]
+
+
+@njit
+def _lu_solve(JT, piv, b, iw):
+    """Solve in place with the factors of `_lu_factor` (``trans = 'N'``)."""
+    iw[0] = JT.shape[0]
+    iw[1] = 1
+    iw[2] = 0
+    iw[3] = _ORD_N
+    _dgetrs(iw[3:].ctypes, iw.ctypes, iw[1:].ctypes, JT.ctypes, iw.ctypes, piv.ctypes,
+            b.ctypes, iw.ctypes, iw[2:].ctypes)
+
+
+@njit
+def _select_order(error_m, error_norm, error_p, order, safety, use_np_power):
+    """`bdf.select_order` with NumPy's ``power`` loop (or the C ``pow``)."""
+    base = np.empty(3)
+    base[0] = error_m
+    base[1] = error_norm
+    base[2] = error_p
+    expo = np.empty(3)
+    for i in range(3):
+        expo[i] = -1.0 / (order + i)
+    factors = np.empty(3)
+    if use_np_power:
+        ptrs = np.empty(3, dtype=np.intp)
+        ptrs[0] = base.ctypes.data
+        ptrs[1] = expo.ctypes.data
+        ptrs[2] = factors.ctypes.data
+        dims = np.full(1, 3, dtype=np.intp)
+        steps = np.full(3, 8, dtype=np.intp)
+        _np_power(ptrs.ctypes, dims.ctypes, steps.ctypes, _NP_POWER_DATA)
+    else:
+        for i in range(3):
+            factors[i] = np.inf if base[i] == 0 else base[i] ** expo[i]
+    i = np.argmax(factors)
+    return i - 1, min(MAX_FACTOR, safety * factors[i])
+
+
+# ------------------------------------------------------------- fun-independent kernels
+# bdf.py's scalar helpers, compiled as they are.
+_difference_operator = njit(cache=True)(_bdf.difference_operator)
+_error_test_factor = njit(cache=True)(_bdf.error_test_factor)
+
+
+@njit(cache=True)
+def _newton_polynomial_values(order, s):
+    """`bdf.newton_polynomial_values` (same products in the same order)."""
+    B = np.ones((s.size, order + 1))
+    for i in range(s.size):
+        b = 1.0
+        for m in range(order):
+            x = (s[i] + m) / (m + 1)
+            b = x if m == 0 else b * x
+            B[i, m + 1] = b
+    return B
+
+
+@njit(cache=True)
+def _change_D(D, order, factor):
+    """`bdf.change_D`: ``D[:k+1] <- (P B(factor)) D[:k+1]``."""
+    s = np.empty(order + 1)
+    for j in range(order + 1):
+        s[j] = -factor * j
+    B = _newton_polynomial_values(order, s)
+    PB = np.dot(_difference_operator(order), B)
+    D[:order + 1] = np.dot(PB, D[:order + 1])
+
+
+@njit(cache=True)
+def _update_D(D, order, d):
+    """`bdf.update_D` with ``S = triu(ones)``."""
+    D[order + 2] = d - D[order + 1]
+    D[order + 1] = d
+    S = np.triu(np.ones((order + 2, order + 2)))
+    D[:order + 2] = np.dot(S, D[:order + 2])
+
+
+@njit(cache=True)
+def _predict(D, order, gamma, alpha, cj, y_pred, yp_pred):
+    """``y_pred = sum D[:k+1]``, ``yp_pred = cj sum gamma_j D[j] / alpha_k`` as in BDF."""
+    C = np.empty((2, order + 1))
+    C[0, :] = 1.0
+    C[1, 0] = 0.0 / alpha[order]
+    for j in range(1, order + 1):
+        C[1, j] = gamma[j] / alpha[order]
+    pred = np.dot(C, D[:order + 1])
+    y_pred[:] = pred[0]
+    yp_pred[:] = pred[1] * cj
+
+
+@njit(cache=True)
+def _wrms(v, w, x, n_active):
+    """``sqrt(sum((v w)^2) / n_active)`` through BLAS ``ddot`` as in NumPy."""
+    for i in range(v.size):
+        x[i] = v[i] * w[i]
+    return np.sqrt(np.dot(x, x) / n_active)
+
+
+@njit(cache=True)
+def _dense_eval(t, h, k, D, te, y_out, yp_out):
+    """`bdf.BdfDenseOutput` at one time ``te`` (history ``D[:k+1]`` of the last step)."""
+    s = (te - t) / h
+    x = np.empty(k)
+    b = np.empty(k)
+    db = np.empty(k)
+    for m in range(k):
+        x[m] = (s + m) / (m + 1)
+    b[0] = x[0]
+    for j in range(1, k):
+        b[j] = b[j - 1] * x[j]
+    DkT = D[1:k + 1].T
+    y_out[:] = D[0] + np.dot(DkT, b)
+    db[0] = 1.0 / h
+    for j in range(1, k):
+        db[j] = db[j - 1] * x[j] + b[j - 1] / ((j + 1) * h)
+    yp_out[:] = np.dot(DkT, db)
+
+
+@njit(cache=True)
+def _emit(fs, st, D, y, yp, t_eval, out_t, out_y, out_yp, out_c, n_out):
+    """Store the ``t_eval`` points of the last step (up to the buffer size)."""
+    i = st[I_IEVAL]
+    t = fs[F_T]
+    while n_out < out_t.size and i < t_eval.size and t_eval[i] <= t:
+        te = t_eval[i]
+        out_t[n_out] = te
+        if te == t:
+            out_y[n_out] = y
+            out_yp[n_out] = yp
+        else:
+            _dense_eval(t, fs[F_H_USED], st[I_ORDER_USED], D, te, out_y[n_out], out_yp[n_out])
+        out_c[n_out] = st[I_NFEV:I_NFEV + N_COUNTERS]
+        n_out += 1
+        i += 1
+    st[I_IEVAL] = i
+    return n_out
+
+
+@njit(cache=True)
+def _noop_jac(t, y, yp, cj, args, J):  # pragma: no cover - compiled only
+    pass
+
+
+@njit(cache=True)
+def _noop_project(t, y, yp, args):  # pragma: no cover - compiled only
+    pass
+
+
+# ------------------------------------------------------------- kernels calling `fun`
+@njit
+def _fd_matrix(fun, args, t, y, yp, cj, F0, h, scale, JT, wk, st):
+    """`common.fd_iteration_matrix` into ``JT`` (row j = column j of the matrix)."""
+    n = y.size
+    y_pert, yp_pert, Fp, delta, small = wk[0], wk[1], wk[2], wk[3], wk[4]
+    sqrt_eps = np.sqrt(EPS)
+    for j in range(n):
+        hyp = h * yp[j]
+        size = max(abs(y[j]), abs(hyp))
+        sign = -1.0 if hyp < 0 else 1.0
+        floor = sqrt_eps * size
+        delta[j] = (y[j] + sign * max(floor, scale[j])) - y[j]
+        small[j] = (y[j] + sign * max(floor, FD_MAX_REL_INCREMENT * size)) - y[j]
+    y_pert[:] = y
+    yp_pert[:] = yp
+    for j in range(n):
+        dj = delta[j]
+        y_pert[j] = y[j] + dj
+        yp_pert[j] = yp[j] + cj * dj
+        fun(t, y_pert, yp_pert, args, Fp)
+        st[I_NFEV] += 1
+        for i in range(n):
+            JT[j, i] = (Fp[i] - F0[i]) / dj
+        y_pert[j] = y[j]
+        yp_pert[j] = yp[j]
+    for j in range(n):
+        if small[j] != 0 and abs(small[j]) < abs(delta[j]):
+            dj = small[j]
+            y_pert[j] = y[j] + dj
+            yp_pert[j] = yp[j] + cj * dj
+            fun(t, y_pert, yp_pert, args, Fp)
+            st[I_NFEV] += 1
+            y_pert[j] = y[j]
+            yp_pert[j] = yp[j]
+            for i in range(n):
+                diff = Fp[i] - F0[i]
+                if diff != 0:
+                    JT[j, i] = diff / dj
+
+
+@njit
+def _setup(fun, jac, use_jac, args, t_new, y_pred, yp_pred, cj, F0, h, scale,
+           JT, piv, iw, fs, st, wk):
+    """`BDF._setup`: new iteration matrix and LU; returns (reason code, component)."""
+    n = y_pred.size
+    st[I_NJEV] += 1
+    st[I_LU_OK] = 0
+    if use_jac:
+        JT[:] = 0.0
+        jac(t_new, y_pred, yp_pred, cj, args, JT.T)
+    else:
+        _fd_matrix(fun, args, t_new, y_pred, yp_pred, cj, F0, h, scale, JT, wk, st)
+    for j in range(n):
+        for i in range(n):
+            if not np.isfinite(JT[j, i]):
+                return R_JAC_NONFINITE, j
+    info = _lu_factor(JT, piv, iw)
+    st[I_NLU] += 1
+    if info > 0:
+        return R_SINGULAR, info - 1
+    st[I_LU_OK] = 1
+    fs[F_CJ_LU] = cj
+    st[I_JAC_CURRENT] = 1
+    fs[F_SS_CJ] = np.nan
+    return R_NONE, 0
+
+
+@njit
+def _newton(fun, args, t_new, y_pred, yp_pred, cj, F0, JT, piv, iw, weights, tol, ss,
+            cj_ratio, y, yp, F, delta, x, st):
+    """`bdf.solve_bdf_dae`; returns (status, n_iter, measured ss or NaN).
+
+    ``y, yp`` receive the last iterate and ``F`` the last residual.
+    """
+    n = y.size
+    y[:] = y_pred
+    yp[:] = yp_pred
+    F[:] = F0
+    damping = 2.0 / (1.0 + cj_ratio)
+    norm_first = 0.0
+    measured = np.nan
+    for k in range(NEWTON_MAXITER):
+        if k:
+            fun(t_new, y, yp, args, F)
+            st[I_NFEV] += 1
+        delta[:] = F
+        _lu_solve(JT, piv, delta, iw)
+        if cj_ratio != 1.0:
+            for i in range(n):
+                delta[i] *= damping
+        dnorm = _wrms(delta, weights, x, n)
+        if not dnorm < np.inf:
+            return NEWTON_NONFINITE, k + 1, np.nan
+        for i in range(n):
+            y[i] -= delta[i]
+        for i in range(n):
+            yp[i] -= cj * delta[i]
+        if k == 0:
+            norm_first = dnorm
+            if dnorm <= 1e-4 * tol:
+                return NEWTON_CONVERGED, 1, np.nan
+        else:
+            rate = (dnorm / norm_first) ** (1.0 / k)
+            if rate > NEWTON_MAX_RATE:
+                return NEWTON_DIVERGED, k + 1, np.nan
+            ss = measured = rate / (1.0 - rate)
+        if ss * dnorm <= tol:
+            return NEWTON_CONVERGED, k + 1, measured
+    return NEWTON_DIVERGED, NEWTON_MAXITER, np.nan
+
+
+@njit
+def _step(fun, jac, use_jac, args, fs, st, D, y, yp, JT, piv, iw, atol, es, i2,
+          gamma, alpha, error_const, use_np_power, wk):
+    """`BDF._step_impl` (without the projection); False and failure codes on failure."""
+    n = y.size
+    (y_pred, yp_pred, scale, w_newton, F0, F, delta, x, y_new, yp_new, err_w, d,
+     h_fac) = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6], wk[7], wk[8], wk[9], \
+        wk[10], wk[11], wk[12]
+    fd_wk = wk[13:18]
+    t = fs[F_T]
+    t_bound = fs[F_T_BOUND]
+    order = st[I_ORDER]
+    rtol = fs[F_RTOL]
+    n_active = st[I_N_ACTIVE]
+
+    remaining = t_bound - t
+    h = min(fs[F_H_NEXT], fs[F_MAX_STEP])
+    hits_bound = h >= remaining - 100 * EPS * abs(t_bound)
+    if hits_bound:
+        h = remaining
+    if h != fs[F_H]:
+        _change_D(D, order, h / fs[F_H])
+        fs[F_H] = h
+        st[I_N_EQUAL] = 0
+    min_step = max(fs[F_MIN_STEP], 10 * EPS * abs(t))
+
+    n_newton_fail = 0
+    n_error_fail = 0
+    r_code = R_NONE
+    r_comp = 0
+    r_t = 0.0
+    r_h = 0.0
+    r_val = 0.0
+    n_iter = 0
+    t_new = t
+    error_norm = 0.0
+    safety = 0.0
+    while True:
+        if h < min_step:
+            st[I_FAIL_CODE] = FAIL_MIN_STEP
+            fs[F_FAIL_H] = h
+            fs[F_FAIL_MIN_STEP] = min_step
+            fs[F_FAIL_T] = t
+            break
+        t_new = t_bound if hits_bound else t + h
+        cj = alpha[order] / h
+        _predict(D, order, gamma, alpha, cj, y_pred, yp_pred)
+        for i in range(n):
+            scale[i] = atol[i] + rtol * abs(y_pred[i])
+        for i in range(n):
+            h_fac[i] = 1.0 + (h - 1.0) * i2[i]
+        for i in range(n):
+            w_newton[i] = h_fac[i] / scale[i]
+
+        fun(t_new, y_pred, yp_pred, args, F0)
+        st[I_NFEV] += 1
+        status = NEWTON_NONFINITE
+        F[:] = F0
+        if np.isfinite(np.sum(F0)):
+            r_code = R_NONE
+            if st[I_LU_OK] == 0 or abs(cj / fs[F_CJ_LU] - 1.0) > CJ_RATIO_TOL:
+                r_code, r_comp = _setup(fun, jac, use_jac, args, t_new, y_pred, yp_pred, cj,
+                                        F0, h, scale, JT, piv, iw, fs, st, fd_wk)
+                r_t = t_new
+            while r_code == R_NONE:
+                # A rate measured with another cj says nothing about this one.
+                if cj == fs[F_SS_CJ]:
+                    ss = max(fs[F_SS], NEWTON_MIN_CARRIED_SS)
+                else:
+                    ss = NEWTON_SS_AFTER_SETUP
+                status, n_iter, ss_meas = _newton(
+                    fun, args, t_new, y_pred, yp_pred, cj, F0, JT, piv, iw, w_newton,
+                    NEWTON_TOL_FACTOR, ss, cj / fs[F_CJ_LU], y_new, yp_new, F, delta, x, st)
+                if not np.isnan(ss_meas):
+                    fs[F_SS] = ss_meas
+                    fs[F_SS_CJ] = cj
+                if status == NEWTON_CONVERGED or st[I_JAC_CURRENT] != 0:
+                    break
+                r_code, r_comp = _setup(fun, jac, use_jac, args, t_new, y_pred, yp_pred, cj,
+                                        F0, h, scale, JT, piv, iw, fs, st, fd_wk)
+                r_t = t_new
+
+        if r_code == R_NONE and status != NEWTON_CONVERGED:
+            r_t = t_new
+            r_h = h
+            if status == NEWTON_NONFINITE:
+                r_code = R_CORR_NONFINITE
+                for i in range(n):
+                    if not np.isfinite(F[i]):
+                        r_code = R_RES_NONFINITE
+                        r_comp = i
+                        r_val = F[i]
+                        break
+            else:
+                r_code = R_DIVERGED
+        if r_code != R_NONE:
+            st[I_NNF] += 1
+            n_newton_fail += 1
+            if n_newton_fail >= MAX_NEWTON_FAILURES:
+                st[I_FAIL_CODE] = FAIL_NEWTON
+                st[I_FAIL_COUNT] = n_newton_fail
+                fs[F_FAIL_T] = t
+                fs[F_FAIL_H] = h
+                break
+            h *= NEWTON_FAILURE_FACTOR
+            _change_D(D, order, NEWTON_FAILURE_FACTOR)
+            fs[F_H] = h
+            st[I_N_EQUAL] = 0
+            hits_bound = False
+            continue
+
+        for i in range(n):
+            d[i] = y_new[i] - y_pred[i]
+        safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
+        for i in range(n):
+            err_w[i] = es[i] * h_fac[i] / (atol[i] + rtol * abs(y_new[i]))
+        error_norm = error_const[order] * _wrms(d, err_w, x, n_active)
+        if error_norm <= 1.0:
+            break
+        st[I_NETF] += 1
+        n_error_fail += 1
+        factor = _error_test_factor(error_norm, order, safety)
+        if n_error_fail >= ERROR_FAILURES_TO_ORDER_ONE and order > 1:
+            order = 1
+            st[I_ORDER] = 1
+        h *= factor
+        _change_D(D, order, factor)
+        fs[F_H] = h
+        st[I_N_EQUAL] = 0
+        hits_bound = False
+        r_code = R_ERROR_TEST
+        r_t = t_new
+
+    if st[I_FAIL_CODE] != FAIL_NONE:
+        st[I_R_CODE] = r_code
+        st[I_R_COMP] = r_comp
+        fs[F_R_T] = r_t
+        fs[F_R_H] = r_h
+        fs[F_R_VAL] = r_val
+        return False
+
+    # Accept the step.
+    fs[F_T] = t_new
+    y[:] = y_new
+    yp[:] = yp_new
+    _update_D(D, order, d)
+    fs[F_H_USED] = h
+    st[I_ORDER_USED] = order
+    st[I_JAC_CURRENT] = 0
+    st[I_N_EQUAL] += 1
+    fs[F_H_NEXT] = h
+    if st[I_N_EQUAL] >= order + 1:
+        # BDF._select_order_and_step
+        if order > 1:
+            error_m = error_const[order - 1] * _wrms(D[order], err_w, x, n_active)
+        else:
+            error_m = np.inf
+        if order < st[I_MAX_ORDER]:
+            error_p = error_const[order + 1] * _wrms(D[order + 2], err_w, x, n_active)
+        else:
+            error_p = np.inf
+        delta_order, factor = _select_order(error_m, error_norm, error_p, order, safety,
+                                            use_np_power)
+        if not (delta_order == 0 and 1.0 <= factor < MIN_INCREASE):
+            st[I_ORDER] = order + delta_order
+            fs[F_H_NEXT] = fs[F_H_USED] * factor
+            st[I_N_EQUAL] = 0
+    else:
+        factor = safety * error_norm ** (-1.0 / (order + 1)) if error_norm > 0 else 1.0
+        if factor < EARLY_DECREASE_BELOW:
+            fs[F_H_NEXT] = h * max(MIN_DECREASE, factor)
+            st[I_N_EQUAL] = 0
+    return True
+
+
+@njit
+def _advance(fun, jac, project, args, use_jac, use_project, fs, st, D, y, yp, JT, piv,
+             atol, es, i2, gamma, alpha, error_const, use_np_power, t_eval,
+             out_t, out_y, out_yp, out_c):
+    """Step until ``out_t.size`` points are stored, the end is reached or a failure.
+
+    All of the solver's state is in ``fs, st, D, y, yp, JT, piv`` (updated in place), so
+    a later call continues exactly where this one stopped. Returns the number of points
+    stored in ``out_*`` (``out_c``: the counters at each point).
+    """
+    n = y.size
+    iw = np.zeros(8, dtype=np.int32)
+    wk = np.empty((18, n))
+    wk_rows = (wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6], wk[7], wk[8], wk[9],
+               wk[10], wk[11], wk[12], wk[13], wk[14], wk[15], wk[16], wk[17])
+    y_before = np.empty(n)
+    cap = out_t.size
+    use_teval = st[I_USE_TEVAL] != 0
+    n_out = 0
+    if use_teval and st[I_NSTEPS] > 0:
+        # Points of the last step that did not fit into the previous chunk.
+        n_out = _emit(fs, st, D, y, yp, t_eval, out_t, out_y, out_yp, out_c, n_out)
+        if n_out >= cap:
+            return n_out
+    while st[I_STATUS] == RUNNING:
+        if st[I_NSTEPS] >= st[I_MAX_STEPS]:
+            st[I_STATUS] = FAILED
+            st[I_FAIL_CODE] = FAIL_MAX_STEPS
+            break
+        t = fs[F_T]
+        if not _step(fun, jac, use_jac, args, fs, st, D, y, yp, JT, piv, iw, atol, es, i2,
+                     gamma, alpha, error_const, use_np_power, wk_rows):
+            st[I_STATUS] = FAILED
+            break
+        if use_project:
+            # BDF.apply_projection: every difference contains y_n with coefficient one.
+            y_before[:] = y
+            project(fs[F_T], y, yp, args)
+            k3 = st[I_ORDER_USED] + 3
+            for j in range(n):
+                shift = y[j] - y_before[j]
+                for i in range(k3):
+                    D[i, j] += shift
+        fs[F_T_OLD] = t
+        st[I_NSTEPS] += 1
+        if fs[F_T] >= fs[F_T_BOUND]:
+            st[I_STATUS] = FINISHED
+        if use_teval:
+            n_out = _emit(fs, st, D, y, yp, t_eval, out_t, out_y, out_yp, out_c, n_out)
+        else:
+            out_t[n_out] = fs[F_T]
+            out_y[n_out] = y
+            out_yp[n_out] = yp
+            out_c[n_out] = st[I_NFEV:I_NFEV + N_COUNTERS]
+            n_out += 1
+        if n_out >= cap:
+            break
+    return n_out
+
+
+# ------------------------------------------------------------------------ Python side
+def _check_jitted(f, name, allow_none=False):
+    f = validate_callable(f, name, allow_none=allow_none)
+    if f is not None and not isinstance(f, Dispatcher):
+        raise ValueError(f"`{name}` must be a numba-jitted function (numba.njit), got "
+                         f"{type(f).__name__}; use `solve_dae` for Python callables.")
+    return f
+
+
+def _reason_text(code, t, h, comp, val, names):
+    """The ``reason`` strings of `bdf.BDF` for a reason code."""
+    label = component_label(comp, names)
+    if code == R_ERROR_TEST:
+        return f"error test failed at t = {t:.6g} s"
+    if code == R_JAC_NONFINITE:
+        return (f"iteration matrix dF/dy + cj*dF/dyp has a non-finite entry in the "
+                f"column of component {label} at t = {t:.6g} s")
+    if code == R_SINGULAR:
+        return (f"iteration matrix dF/dy + cj*dF/dyp is singular at t = {t:.6g} s "
+                f"(zero pivot in the column of component {label}); "
+                f"check that every unknown enters the residual and that the DAE "
+                f"index is at most 2")
+    if code == R_RES_NONFINITE:
+        return f"residual component {label} is {nonfinite_kind(val)} at t = {t:.6g} s"
+    if code == R_CORR_NONFINITE:
+        return (f"Newton correction is not finite at t = {t:.6g} s "
+                f"(iteration matrix singular or badly scaled)")
+    if code == R_DIVERGED:
+        return f"Newton iteration did not converge at t = {t:.6g} s with h = {h:.3g} s"
+    return None
+
+
+def _failure_message(fs, st, names):
+    code = int(st[I_FAIL_CODE])
+    if code == FAIL_MAX_STEPS:
+        return (f"Reached max_steps = {int(st[I_MAX_STEPS])} accepted steps at "
+                f"t = {fs[F_T]:.6g} s before t_bound = {fs[F_T_BOUND]:.6g} s.")
+    reason = _reason_text(int(st[I_R_CODE]), fs[F_R_T], fs[F_R_H], int(st[I_R_COMP]),
+                          fs[F_R_VAL], names)
+    if code == FAIL_MIN_STEP:
+        return (f"Step size h = {fs[F_FAIL_H]:.3g} s fell below the minimum step "
+                f"{fs[F_FAIL_MIN_STEP]:.3g} s at t = {fs[F_FAIL_T]:.6g} s"
+                + (f": {reason}." if reason else "."))
+    return (f"{int(st[I_FAIL_COUNT])} consecutive Newton failures at "
+            f"t = {fs[F_FAIL_T]:.6g} s (last h = {fs[F_FAIL_H]:.3g} s): {reason}.")
+
+
+def solve_dae_jit(fun, t_span, y0, yp0, *, args=(), jac=None, project=None, rtol=1e-6,
+                  atol=1e-8, error_scale=None, index2=None, max_order=MAX_ORDER,
+                  first_step=None, max_step=np.inf, min_step=None, max_steps=10**6,
+                  t_eval=None, callback=None, chunk_steps=2000, component_names=None,
+                  events=None):
+    """Integrate ``F(t, y, y') = 0`` with the BDF of `bdf.BDF`, compiled with numba.
+
+    Same method, options, output and failure messages as ``solve_dae(..., method=BDF)``
+    (events excepted); with the same residual the two runs agree to the last bit.
+
+    Parameters
+    ----------
+    fun : numba dispatcher
+        ``fun(t, y, yp, args, out) -> None`` writing the residual into ``out``.
+    t_span : (float, float)
+        ``(t0, t_end)`` with ``t_end > t0``.
+    y0, yp0 : array_like, shape (n,)
+        Consistent initial values.
+    args : object, optional
+        Passed unchanged to ``fun``, ``jac`` and ``project``; any numba-typable object
+        (an array, a tuple of arrays and numbers, ...).
+    jac : numba dispatcher, optional
+        ``jac(t, y, yp, cj, args, J) -> None`` filling ``J = dF/dy + cj dF/dyp``
+        (``J`` is zeroed before the call; it is a Fortran-ordered view, index it as
+        ``J[i, j]``). Finite differences as `common.fd_iteration_matrix` when None.
+    project : numba dispatcher, optional
+        ``project(t, y, yp, args) -> None`` modifying ``y`` and ``yp`` in place after
+        every accepted step (the history is shifted as in `BDF.apply_projection`).
+    rtol, atol, error_scale, index2, max_order, first_step, max_step, min_step, \
+max_steps, component_names
+        As for `bdf.BDF`.
+    t_eval : array_like, optional
+        Output times (dense output, evaluated in compiled code); every accepted step
+        (and ``t0``) when None.
+    callback : callable, optional
+        ``callback(t, y, yp)`` for every stored point, in order; returning ``"stop"``
+        ends the integration ('finished', "stopped by callback"). The output and the
+        statistics then end at that point.
+    chunk_steps : int, optional
+        Points stored by the compiled loop before it returns to Python (for the
+        callback, and to let Python handle signals). Results do not depend on it.
+    events : optional
+        Not supported: a ValueError points to ``solve_dae``.
+
+    Returns
+    -------
+    DaeResult
+        As returned by ``solve_dae`` (``t_events`` etc. empty).
+
+    Notes
+    -----
+    The compiled loop is specialised to ``fun``, ``jac``, ``project`` and the type of
+    ``args``, so the first call with new functions compiles it (a few seconds); later
+    calls start at once. Unlike an interpreted loop it cannot be interrupted inside a
+    chunk.
+    """
+    wall_start = time.perf_counter()
+    if events is not None and not (isinstance(events, (tuple, list)) and len(events) == 0):
+        raise ValueError("`events` are not supported by solve_dae_jit; use solve_dae.")
+    t0, t1 = validate_t_span(t_span)
+    t_eval = _validate_t_eval(t_eval, t0, t1)
+    callback = validate_callable(callback, "callback", allow_none=True)
+    fun = _check_jitted(fun, "fun")
+    y = validate_state(y0, "y0")
+    n = y.size
+    yp = validate_state(yp0, "yp0", n)
+    max_steps = validate_int(max_steps, "max_steps", 1)
+    names = validate_component_names(component_names, n)
+    rtol, atol = validate_tol(rtol, atol, n)
+    jac = _check_jitted(jac, "jac", allow_none=True)
+    project = _check_jitted(project, "project", allow_none=True)
+    es = validate_error_scale(error_scale, n)
+    i2 = validate_index2(index2, n)
+    max_order = validate_int(max_order, "max_order", 1, MAX_ORDER)
+    max_step = (np.inf if max_step is None
+                else validate_positive(max_step, "max_step", allow_inf=True))
+    min_step = 0.0 if min_step is None else validate_positive(min_step, "min_step")
+    if min_step >= max_step:
+        raise ValueError("`min_step` must be smaller than `max_step`.")
+    chunk_steps = validate_int(chunk_steps, "chunk_steps", 1)
+
+    F0 = np.zeros(n)
+    fun(t0, y, yp, args, F0)
+    bad = np.flatnonzero(~np.isfinite(F0))
+    if bad.size:
+        raise ValueError(
+            f"`fun` returned a non-finite residual at t0: component "
+            f"{component_label(bad[0], names)} is {nonfinite_kind(F0[bad[0]])}.")
+
+    es = np.ones(n) if es is None else es
+    n_active = int(np.count_nonzero(es))
+    i2 = np.zeros(n) if i2 is None else i2.astype(float)
+    if first_step is None:
+        w0 = es / (atol + rtol * np.abs(y))
+        h = select_initial_step(t0, t1, yp, w0, max_step)
+        h = min(max(h, min_step), t1 - t0)
+    else:
+        h = min(validate_first_step(first_step, t0, t1), max_step)
+        if h < min_step:
+            raise ValueError("`first_step` must not be smaller than `min_step`.")
+    gamma, alpha, error_const = bdf_coefficients(False)
+
+    D = np.zeros((MAX_ORDER + 3, n))
+    D[0] = y
+    D[1] = h * yp
+    fs = np.zeros(N_FSTATE)
+    fs[[F_T, F_T_OLD, F_H, F_H_NEXT, F_H_USED]] = t0, np.nan, h, h, h
+    fs[[F_CJ_LU, F_SS, F_SS_CJ]] = np.nan, NEWTON_SS_AFTER_SETUP, np.nan
+    fs[[F_T_BOUND, F_MAX_STEP, F_MIN_STEP, F_RTOL]] = t1, max_step, min_step, rtol
+    st = np.zeros(N_ISTATE, dtype=np.int64)
+    st[[I_ORDER, I_ORDER_USED, I_NFEV, I_MAX_ORDER, I_MAX_STEPS, I_N_ACTIVE]] = (
+        1, 1, 1, max_order, max_steps, n_active)
+    st[I_STATUS] = RUNNING
+    st[I_USE_TEVAL] = t_eval is not None
+    JT = np.zeros((n, n))
+    piv = np.zeros(n, dtype=np.int32)
+    atol_arr = np.full(n, atol) if np.ndim(atol) == 0 else np.asarray(atol, dtype=float)
+
+    ts, ys, yps, cs = [], [], [], []
+    stop_at = None      # (chunk index, row) of the point whose callback said "stop"
+
+    def counters():
+        return st[I_NFEV:I_NFEV + N_COUNTERS].copy()
+
+    first = None
+    if t_eval is None:
+        first = (t0, y.copy(), yp.copy())
+    elif t_eval.size and t_eval[0] == t0:
+        first = (t0, y.copy(), yp.copy())
+        st[I_IEVAL] = 1
+    if first is not None:
+        ts.append(np.array([t0]))
+        ys.append(first[1][None, :])
+        yps.append(first[2][None, :])
+        cs.append(counters()[None, :])
+        if callback is not None and _is_stop(callback(*first)):
+            stop_at = (0, 0)
+
+    t_eval_arr = np.zeros(0) if t_eval is None else t_eval
+    cap = min(chunk_steps, max_steps if t_eval is None else max(t_eval.size, 1))
+    out_t = np.empty(cap)
+    out_y = np.empty((cap, n))
+    out_yp = np.empty((cap, n))
+    out_c = np.empty((cap, N_COUNTERS), dtype=np.int64)
+    use_jac, use_project = jac is not None, project is not None
+    jac = _noop_jac if jac is None else jac
+    project = _noop_project if project is None else project
+
+    while stop_at is None:
+        m = _advance(fun, jac, project, args, use_jac, use_project, fs, st, D, y, yp, JT,
+                     piv, atol_arr, es, i2, gamma, alpha, error_const, NUMPY_POWER_LOOP,
+                     t_eval_arr, out_t, out_y, out_yp, out_c)
+        if m:
+            ts.append(out_t[:m].copy())
+            ys.append(out_y[:m].copy())
+            yps.append(out_yp[:m].copy())
+            cs.append(out_c[:m].copy())
+            if callback is not None:
+                ct, cy, cyp = ts[-1], ys[-1], yps[-1]
+                for i in range(m):
+                    if _is_stop(callback(ct[i], cy[i], cyp[i])):
+                        stop_at = (len(ts) - 1, i)
+                        break
+        if st[I_STATUS] != RUNNING and m < cap:
+            break
+
+    if stop_at is not None:
+        c, i = stop_at
+        ts[c], ys[c], yps[c], cs[c] = ts[c][:i + 1], ys[c][:i + 1], yps[c][:i + 1], cs[c][:i + 1]
+        del ts[c + 1:], ys[c + 1:], yps[c + 1:], cs[c + 1:]
+        final_counters = cs[c][i]
+        status, message = "finished", "stopped by callback"
+    else:
+        final_counters = counters()
+        if st[I_STATUS] == FAILED:
+            status, message = "failed", _failure_message(fs, st, names)
+        else:
+            status, message = "finished", "The solver reached the end of the integration interval."
+    stats = {name: int(v) for name, v in zip(COUNTER_NAMES, final_counters)}
+    stats["n_rejected"] = stats["n_error_test_failures"] + stats["n_newton_failures"]
+    stats = {key: stats[key] for key in ("nfev", "njev", "nlu", "n_steps", "n_rejected",
+                                         "n_error_test_failures", "n_newton_failures")}
+    stats["wall_s"] = time.perf_counter() - wall_start
+    return DaeResult(
+        t=np.concatenate(ts) if ts else np.zeros(0),
+        y=np.concatenate(ys).reshape(-1, n) if ys else np.zeros((0, n)),
+        yp=np.concatenate(yps).reshape(-1, n) if yps else np.zeros((0, n)),
+        status=status,
+        message=message,
+        success=status == "finished",
+        stats=stats,
+    )
