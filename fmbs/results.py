@@ -400,10 +400,12 @@ class Results:
                 a.legend(loc="best", fontsize="small")
             else:
                 a.plot(self.t, y)
-            a.set_ylabel(f"{spec.name} [{spec.unit or '-'}]")
+            a.set_ylabel(f"{spec.name} [{spec.unit or '-'}]", fontsize="small")
+            a.set_title(spec.name, fontsize="small", loc="left")
             a.grid(True, alpha=0.3)
         axes[-1].set_xlabel("t [s]")
         if path is not None:
+            fig.tight_layout()
             fig.savefig(Path(path), format="png")
         return fig
 

@@ -422,9 +422,8 @@ def _step(fun, jac, use_jac, args, fs, st, D, y, yp, JT, piv, iw, atol, es, i2,
           gamma, alpha, error_const, use_np_power, wk):
     """`BDF._step_impl` (without the projection); False and failure codes on failure."""
     n = y.size
-    (y_pred, yp_pred, scale, w_newton, F0, F, delta, x, y_new, yp_new, err_w, d,
-     h_fac) = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6], wk[7], wk[8], wk[9], \
-        wk[10], wk[11], wk[12]
+    y_pred, yp_pred, scale, w_newton, F0, F = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5]
+    delta, x, y_new, yp_new, err_w, d, h_fac = wk[6], wk[7], wk[8], wk[9], wk[10], wk[11], wk[12]
     fd_wk = wk[13:18]
     t = fs[F_T]
     t_bound = fs[F_T_BOUND]
