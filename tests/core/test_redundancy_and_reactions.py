@@ -103,3 +103,27 @@ def test_force_depending_on_joint_reaction(formulation):
     np.testing.assert_allclose(x, exact, atol=1e-7)
     np.testing.assert_allclose(res.channel("force/friction/wrench")[:, 2], -MU * 3.0 * 9.81,
                                rtol=1e-6)
+
+
+@njit
+def breaks_at_0p1(t, x, xd, lam, params):
+    w = np.zeros(6)
+    if t > 0.1:
+        w[0] = np.nan
+    return w
+
+
+def test_failure_names_time_and_component_and_keeps_results(tmp_path):
+    m = fmbs.Model("broken", gravity=(0, 0, -9.81))
+    b = m.add_body("block", mass=1.0, inertia=(0.1, 0.1, 0.1))
+    rail = m.ground.add_marker("rail", z_axis=(1, 0, 0))
+    m.add_prismatic("slide", rail, b.add_marker("s", z_axis=(1, 0, 0)))
+    m.add_user_force("bad", rail, b.marker("s"), breaks_at_0p1)
+    out = tmp_path / "broken.h5"
+    with pytest.raises(fmbs.SimulationError, match=r"t = 0\.1\d*.*'v\[block\.v") as err:
+        simulate(m.finalize(), 1.0, out=out)
+    res = err.value.results
+    assert res.info["status"] == "failed"
+    assert 0.09 < res.t[-1] <= 0.1 + 1e-9
+    assert np.all(np.isfinite(res.q))
+    assert fmbs.Results.load(out).t[-1] == res.t[-1]
