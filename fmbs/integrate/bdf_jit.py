@@ -172,25 +172,26 @@ def _lu_solve(JT, piv, b, iw):
 @njit
 def _select_order(error_m, error_norm, error_p, order, safety, use_np_power):
     """`bdf.select_order` with NumPy's ``power`` loop (or the C ``pow``)."""
-    base = np.empty(3)
-    base[0] = error_m
-    base[1] = error_norm
-    base[2] = error_p
-    expo = np.empty(3)
+    # One buffer [base, exponent, result]: its raw address goes to C, and reading the
+    # result afterwards keeps it alive until then.
+    buf = np.empty(9)
+    buf[0] = error_m
+    buf[1] = error_norm
+    buf[2] = error_p
     for i in range(3):
-        expo[i] = -1.0 / (order + i)
-    factors = np.empty(3)
+        buf[3 + i] = -1.0 / (order + i)
     if use_np_power:
         ptrs = np.empty(3, dtype=np.intp)
-        ptrs[0] = base.ctypes.data
-        ptrs[1] = expo.ctypes.data
-        ptrs[2] = factors.ctypes.data
+        ptrs[0] = buf.ctypes.data
+        ptrs[1] = buf.ctypes.data + 3 * 8
+        ptrs[2] = buf.ctypes.data + 6 * 8
         dims = np.full(1, 3, dtype=np.intp)
         steps = np.full(3, 8, dtype=np.intp)
         _np_power(ptrs.ctypes, dims.ctypes, steps.ctypes, _NP_POWER_DATA)
     else:
         for i in range(3):
-            factors[i] = np.inf if base[i] == 0 else base[i] ** expo[i]
+            buf[6 + i] = np.inf if buf[i] == 0 else buf[i] ** buf[3 + i]
+    factors = buf[6:9]
     i = np.argmax(factors)
     return i - 1, min(MAX_FACTOR, safety * factors[i])
 

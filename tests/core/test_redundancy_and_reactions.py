@@ -127,3 +127,53 @@ def test_failure_names_time_and_component_and_keeps_results(tmp_path):
     assert 0.09 < res.t[-1] <= 0.1 + 1e-9
     assert np.all(np.isfinite(res.q))
     assert fmbs.Results.load(out).t[-1] == res.t[-1]
+
+
+def bricard():
+    """Orthogonal Bricard linkage (IFToMM benchmark A04 data: five 1 m, 1 kg rods of 0.1 m
+    square section, six revolute joints, gravity −y): the rods run along a skew hexagon of
+    cube edges, each joint axis perpendicular to both rods it connects. Grübler's count gives
+    0 degrees of freedom; the linkage has 1."""
+    P = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [1, 1, 1], [0, 1, 1], [0, 0, 1]], float)
+    m = fmbs.Model("bricard", gravity=(0, -9.81, 0))
+    I_ax, I_tr = 2 * 0.1**2 / 12, (1 + 0.1**2) / 12
+    rods = []
+    for k in range(5):
+        d = P[k + 1] - P[k]
+        R = fmbs.rotations.frame_from_axes(z=np.cross(d, [1, 1, 1]), x=d)
+        rods.append(m.add_body(f"rod{k + 1}", mass=1.0, inertia=(I_ax, I_tr, I_tr),
+                               com=(0.5, 0, 0), position=P[k], orientation=R))
+    for k in range(6):
+        d_in, d_out = P[k] - P[k - 1], P[(k + 1) % 6] - P[k]
+        axis = np.cross(d_in, d_out)
+        R_W = fmbs.rotations.frame_from_axes(z=axis, x=d_out)
+        before = m.ground if k == 0 else rods[k - 1]
+        after = m.ground if k == 5 else rods[k]
+
+        def marker(body, name):
+            if body.is_ground:
+                return body.add_marker(name, P[k], R_W)
+            R_B = body.orientation
+            return body.add_marker(name, R_B.T @ (P[k] - body.position), R_B.T @ R_W)
+
+        m.add_revolute(f"J{k}", marker(before, f"J{k}"), marker(after, f"J{k}"))
+    return m
+
+
+@pytest.mark.parametrize("formulation", ["ggl", "index1"])
+def test_bricard_overconstrained_linkage(formulation):
+    system = bricard().finalize()
+    assert len(system.removed_rows) == 1
+    assert system.nv - system.n_constraints == 1
+    res = simulate(system, 3.0, formulation=formulation, rtol=1e-8, atol=1e-8, dt_out=0.01)
+    # the linkage moves (rod 3's end point swings by decimetres) ...
+    p3 = res.channel("body/rod3/position")
+    assert np.linalg.norm(p3 - p3[0], axis=1).max() > 0.1
+    # ... and the removed equation stays satisfied by itself (to the level the kept ones are
+    # solved at, ~rtol), so the removal was consistent; a wrong one would leave O(0.1 m)
+    system.keep_rows = np.arange(system.n_rows_full)
+    full = [np.abs(system.constraint_terms(t, q, np.zeros(system.nv))[0]).max()
+            for t, q in zip(res.t, res.q)]
+    assert max(full) < 1e-7
+    E = res.channel("system/energy")[:, 2]
+    assert np.abs(E - E[0]).max() < 1e-5 * 5 * 9.81
