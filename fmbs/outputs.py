@@ -9,12 +9,70 @@ affected joints are listed in ``Results.info["non_unique_reactions"]``.
 """
 
 import numpy as np
+from numba import njit
 
 from .joints.library import JOINT_COORDINATES
 from .results import ChannelSpec
-from .rotations import cross, quaternion_from_rotation_vector, quaternion_multiply
+from .rotations import quaternion_from_rotation_vector, quaternion_multiply
 
 XYZ = ("x", "y", "z")
+
+
+@njit(cache=True)
+def _body_joint_channels(q, com, r, R, vel, w_B, spin_body, spin_axis, marker_body, P, A, G,
+                         lam_full, j_start, j_stop, j_mi, j_mj, mass, J, gravity, body_out,
+                         joint_out, energy):
+    """Body motion (frame origin position and velocity, world angular velocity, quaternion),
+    joint reactions (force and torque on body J at marker j, marker i axes, from −G_Jᵀλ), raw
+    joint angle and distance, and the energy, from the scratch arrays of a System."""
+    nb = mass.size
+    T = 0.0
+    V = 0.0
+    for b in range(nb):
+        c_W = R[b] @ com[b]
+        w_W = R[b] @ w_B[b]
+        v_o = vel[b] - np.cross(w_W, c_W)
+        for k in range(3):
+            body_out[b, k] = r[b, k] - c_W[k]
+            body_out[b, 3 + k] = v_o[k]
+            body_out[b, 6 + k] = w_W[k]
+        e = q[7 * b + 3:7 * b + 7].copy()
+        for i in range(spin_body.size):
+            if spin_body[i] == b:  # rotor: body = carrier rotated by the spin angle
+                phi_axis = np.zeros(3)
+                phi_axis[spin_axis[i]] = q[7 * nb + i]
+                e = quaternion_multiply(e, quaternion_from_rotation_vector(phi_axis))
+        for k in range(4):
+            body_out[b, 9 + k] = e[k]
+        T += 0.5 * mass[b] * (vel[b] @ vel[b]) + 0.5 * (w_B[b] @ (J[b] @ w_B[b]))
+        V -= mass[b] * (gravity @ r[b])
+    energy[0] = T
+    energy[1] = V
+    energy[2] = T + V
+    for k in range(j_start.size):
+        mi = j_mi[k]
+        mj = j_mj[k]
+        bj = marker_body[mj]
+        sign = 1.0
+        if bj < 0:
+            bj = marker_body[mi]
+            sign = -1.0
+        gen = np.zeros(6)
+        for row in range(j_start[k], j_stop[k]):
+            for c in range(6):
+                gen[c] -= sign * G[row, 6 * bj + c] * lam_full[row]
+        F_W = gen[:3].copy()
+        T_W = R[bj] @ gen[3:] - np.cross(P[mj] - r[bj], F_W)
+        A_i = A[mi].copy()
+        F_M = A_i.T @ F_W
+        T_M = A_i.T @ T_W
+        for c in range(3):
+            joint_out[k, c] = F_M[c]
+            joint_out[k, 3 + c] = T_M[c]
+        x_i, y_i, z_i = A_i[:, 0].copy(), A_i[:, 1].copy(), A_i[:, 2].copy()
+        x_j = A[mj][:, 0].copy()
+        joint_out[k, 6] = np.arctan2(y_i @ x_j, x_i @ x_j)
+        joint_out[k, 7] = z_i @ (P[mj] - P[mi])
 
 
 class OutputRecorder:
@@ -66,6 +124,34 @@ class OutputRecorder:
                        ChannelSpec("system/constraint_residual", "m", (),
                                    "max |Φ| over the position constraints")]
         self._angles = {}
+        self._compiled_args = None
+        if not any(fam.family == "user" for fam in system.families):
+            from .compiled import build_args
+            from .formulations import MultibodyDAE
+
+            if system.q0 is not None:
+                self._compiled_args = build_args(MultibodyDAE(system, "index1"))
+        self._j_start = np.array([rows[0] for _, _, rows in self.joints], dtype=np.int64)
+        self._j_stop = np.array([rows[-1] + 1 for _, _, rows in self.joints], dtype=np.int64)
+        self._j_mi = np.array([system.row_mi[rows[0]] for _, _, rows in self.joints],
+                              dtype=np.int64)
+        self._j_mj = np.array([system.row_mj[rows[0]] for _, _, rows in self.joints],
+                              dtype=np.int64)
+        self._joint_channels = [(name, "angle" in JOINT_COORDINATES.get(j.kind, {}),
+                                 "distance" in JOINT_COORDINATES.get(j.kind, {}))
+                                for name, j, _ in self.joints]
+        self._body_out = np.zeros((system.n_bodies, 13))
+        self._joint_out = np.zeros((len(self.joints), 8))
+        self._energy = np.zeros(3)
+        self._force_channels = []
+        for fam, ch in zip(system.families, system._ch):
+            for e, name in enumerate(fam.names):
+                k = 0
+                for suffix, _, comps in fam.channels:
+                    n = max(1, len(comps))
+                    self._force_channels.append((f"force/{name}/{suffix}", ch, e, k, n,
+                                                 not comps))
+                    k += n
         self._spin = {int(b): (int(k), i) for i, (b, k) in
                       enumerate(zip(system.spin_body, system.spin_axis))}
         for b, (k, i) in self._spin.items():
@@ -73,76 +159,50 @@ class OutputRecorder:
                                           f"rotation about body axis {'xyz'[k]} relative to "
                                           f"the carrier frame"))
 
-    def _marker_axes(self, marker_id, q):
-        s = self.system
-        b = s.marker_body[marker_id]
-        if b < 0:
-            return s.marker_s[marker_id], s.marker_R[marker_id]
-        R = s._R[b]
-        return s._r[b] + R @ s.marker_s[marker_id], R @ s.marker_R[marker_id]
-
     def evaluate(self, t, q, v, lam):
+        """All channels at (t, q, v, λ) as a dict name → value (fresh arrays)."""
         s = self.system
-        phi, _, _, _ = s.constraint_terms(t, q, v)  # also fills kinematics and full G
-        G = s._G
         lam_full = s._lam_full(lam)
-        s._time_functions(t)
-        s._forces_kinematics_done(t, lam_full)
+        if self._compiled_args is not None:
+            from .compiled import evaluate_system
+
+            evaluate_system(t, q, v, lam_full, self._compiled_args)
+        else:
+            s._kinematics(q, v)
+            s._constraints_full(t)
+            s._forces_kinematics_done(t, lam_full)
+        _body_joint_channels(q, s.com, s._r, s._R, s._vel, s._w, s.spin_body, s.spin_axis,
+                             s.marker_body, s._mP, s._mA, s._G, lam_full, self._j_start,
+                             self._j_stop, self._j_mi, self._j_mj, s.mass, s.J, s.gravity,
+                             self._body_out, self._joint_out, self._energy)
         out = {}
+        bo = self._body_out
         for b, name in enumerate(s.body_names):
-            R = s._R[b]
-            c_W = R @ s.com[b]
-            w_W = R @ s._w[b]
-            out[f"body/{name}/position"] = s._r[b] - c_W
-            out[f"body/{name}/velocity"] = s._vel[b] - cross(w_W, c_W)
-            out[f"body/{name}/angular_velocity"] = w_W
-            e = q[7 * b + 3:7 * b + 7].copy()
-            if b in self._spin:  # rotor: body = carrier rotated by the spin angle
-                k, i = self._spin[b]
-                e = quaternion_multiply(e, quaternion_from_rotation_vector(
-                    np.eye(3)[k] * q[7 * s.n_bodies + i]))
-            out[f"body/{name}/quaternion"] = e
-        for name, j, rows in self.joints:
-            mi = s.row_mi[rows[0]]
-            mj = s.row_mj[rows[0]]
-            p_j, A_j = self._marker_axes(mj, q)
-            p_i, A_i = self._marker_axes(mi, q)
-            lam_j = lam_full[rows]
-            bj = s.marker_body[mj]
-            sign = 1.0
-            if bj < 0:
-                bj = s.marker_body[mi]
-                sign = -1.0
-            cols = slice(6 * bj, 6 * bj + 6)
-            gen = -sign * (G[rows, cols].T @ lam_j)
-            F_W = gen[:3]
-            T_W = s._R[bj] @ gen[3:] - cross(p_j - s._r[bj], F_W)
-            out[f"joint/{name}/force"] = A_i.T @ F_W
-            out[f"joint/{name}/torque"] = A_i.T @ T_W
-            coords = JOINT_COORDINATES.get(j.kind, {})
-            if "angle" in coords:
-                raw = np.arctan2(A_i[:, 1] @ A_j[:, 0], A_i[:, 0] @ A_j[:, 0])
+            out[f"body/{name}/position"] = bo[b, 0:3].copy()
+            out[f"body/{name}/velocity"] = bo[b, 3:6].copy()
+            out[f"body/{name}/angular_velocity"] = bo[b, 6:9].copy()
+            out[f"body/{name}/quaternion"] = bo[b, 9:13].copy()
+        jo = self._joint_out
+        for k, (name, has_angle, has_distance) in enumerate(self._joint_channels):
+            out[f"joint/{name}/force"] = jo[k, 0:3].copy()
+            out[f"joint/{name}/torque"] = jo[k, 3:6].copy()
+            if has_angle:
+                raw = jo[k, 6]
                 prev = self._angles.get(name)
                 if prev is not None:
                     raw += 2 * np.pi * np.round((prev - raw) / (2 * np.pi))
                 self._angles[name] = raw
                 out[f"joint/{name}/angle"] = raw
-            if "distance" in coords:
-                out[f"joint/{name}/distance"] = A_i[:, 2] @ (p_j - p_i)
+            if has_distance:
+                out[f"joint/{name}/distance"] = jo[k, 7]
         for name, d, row in self.drivers:
             out[f"driver/{name}/reaction"] = -lam_full[row]
-        for fam, ch in zip(s.families, s._ch):
-            for e, name in enumerate(fam.names):
-                k = 0
-                for suffix, _, comps in fam.channels:
-                    n = max(1, len(comps))
-                    out[f"force/{name}/{suffix}"] = (ch[e, k] if not comps
-                                                     else ch[e, k:k + n].copy())
-                    k += n
+        for name, ch, e, k, n, scalar in self._force_channels:
+            out[name] = ch[e, k] if scalar else ch[e, k:k + n].copy()
         for b, (k, i) in self._spin.items():
             out[f"body/{s.body_names[b]}/spin_angle"] = q[7 * s.n_bodies + i]
-        T, V = s.energy(q, v)
-        out["system/energy"] = np.array([T, V, T + V])
+        out["system/energy"] = self._energy.copy()
+        phi = s._phi[s.keep_rows]
         out["system/constraint_residual"] = np.abs(phi).max() if phi.size else 0.0
         return out
 
