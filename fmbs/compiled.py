@@ -43,9 +43,9 @@ def family_arrays(system):
                _empty(0), _empty(0), _empty(0), _empty(1, dtype=I64), _empty(0), _empty(0),
                _empty(1, dtype=I64)))
     b = _family(system, "bushing")
-    bushing = ((b.mi, b.mj, b.K, b.D, b.W0) if b else
+    bushing = ((b.mi, b.mj, b.K, b.D, b.W0, b.tables.x, b.tables.y, b.tables.offsets) if b else
                (_empty(0, dtype=I64), _empty(0, dtype=I64), _empty(0, 6, 6), _empty(0, 6, 6),
-                _empty(0, 6)))
+                _empty(0, 6), _empty(0), _empty(0), _empty(1, dtype=I64)))
     st = _family(system, "bump_stop")
     stop = ((st.mi, st.mj, st.axis, st.clearance, st.k, st.c, st.two_sided, st.table.x,
              st.table.y, st.table.offsets) if st else

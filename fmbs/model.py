@@ -371,13 +371,16 @@ class Model:
             stiffness=stiffness, damping=damping, free_length=free_length, preload=preload,
             force_table=force_table, damping_table=damping_table))
 
-    def add_bushing(self, name, marker_i, marker_j, *, stiffness, damping, preload=None):
+    def add_bushing(self, name, marker_i, marker_j, *, stiffness, damping, preload=None,
+                    tables=None):
         """Frame-to-frame bushing: the wrench on body J in marker i axes is
-        −(K x + D ẋ + W0) with x = (translation of marker j in marker i axes, rotation vector of
-        R_ij). ``stiffness``/``damping`` are 6×6 matrices or 6 diagonal values (N/m, N m/rad,
-        N s/m, N m s/rad); see ``fmbs.forces.bushing.trailing_arm_matrix`` for seed 003 §5.3."""
+        −(K x + D ẋ + W0 + F_tab(x)) with x = (translation of marker j in marker i axes,
+        rotation vector of R_ij). ``stiffness``/``damping`` are 6×6 matrices or 6 diagonal
+        values (N/m, N m/rad, N s/m, N m s/rad); see ``fmbs.forces.trailing_arm_matrix`` for
+        seed 003 §5.3. ``tables`` maps components ('x', 'y', 'z', 'rx', 'ry', 'rz') to
+        nonlinear characteristics (x, F) added to the linear part."""
         return self._add_force("bushing", name, (marker_i, marker_j), dict(
-            stiffness=stiffness, damping=damping, preload=preload))
+            stiffness=stiffness, damping=damping, preload=preload, tables=tables))
 
     def add_bump_stop(self, name, marker_i, marker_j, *, axis, clearance, stiffness,
                       damping=0.0, two_sided=True, force_table=None):

@@ -3,9 +3,11 @@
 Relative coordinates of marker j with respect to marker i, in marker i axes: translation
 x_t = R_WMiᵀ (p_j − p_i) and the rotation vector x_r of R_MiMj = R_WMiᵀ R_WMj; rates
 ẋ_t = R_WMiᵀ (ṗ_j − ṗ_i) − ω_i × x_t (the rate seen in frame i) and ω_rel = R_WMiᵀ (ω_j − ω_i).
-The wrench W = K x + D ẋ + W0 acts on body I and −W on body J, both at marker j's origin, so
-the pair is in equilibrium. For small rotations x_r equals the Cardan angles of the seed's
-matrix (θ, β, ψ).
+The wrench W = K x + D ẋ + W0 + F_tab(x) acts on body I and −W on body J, both at marker j's
+origin, so the pair is in equilibrium; F_tab adds an optional tabulated nonlinear
+characteristic per component (uncoupled, piecewise linear with end-slope extrapolation), e.g. a
+progressive rubber stop. For small rotations x_r equals the Cardan angles of the seed's matrix
+(θ, β, ψ).
 """
 
 import numpy as np
@@ -13,8 +15,11 @@ from numba import njit
 
 from ..rotations import rotation_vector
 from ..vec3 import cross, matTvec, matvec, row3, scale, sub
-from .base import ForceFamily
+from .base import ForceFamily, TablePack, check_table
 from .kinematics import apply_force, apply_torque
+from .spring_damper import interp_extrap
+
+COMPONENTS = ("x", "y", "z", "rx", "ry", "rz")
 
 
 def trailing_arm_matrix(k_xx, k_yy, k_zz, k_theta, k_beta, k_psi, H):
@@ -60,7 +65,7 @@ def apply_wrench_pair(f, bi, bj, Wr, A, mi, p_j, r, R):
 
 
 @njit(cache=True)
-def _bushing_jit(mi, mj, K, D, W0, mb, P, A, V, W, r, R, f, ch):
+def _bushing_jit(mi, mj, K, D, W0, t_x, t_y, t_o, mb, P, A, V, W, r, R, f, ch):
     x = np.empty(6)
     xd = np.empty(6)
     Wr = np.empty(6)
@@ -70,6 +75,9 @@ def _bushing_jit(mi, mj, K, D, W0, mb, P, A, V, W, r, R, f, ch):
             acc = W0[e, a]
             for b in range(6):
                 acc += K[e, a, b] * x[b] + D[e, a, b] * xd[b]
+            k = 6 * e + a
+            if t_o[k + 1] > t_o[k]:
+                acc += interp_extrap(x[a], t_x[t_o[k]:t_o[k + 1]], t_y[t_o[k]:t_o[k + 1]])
             Wr[a] = acc
         apply_wrench_pair(f, mb[mi[e]], mb[mj[e]], Wr, A, mi[e], row3(P, mj[e]), r, R)
         for k in range(6):
@@ -105,6 +113,12 @@ class Bushing(ForceFamily):
         if pre.shape != (6,) or not np.all(np.isfinite(pre)):
             raise ValueError(f"{label}: `preload` must be 6 finite numbers.")
         p["preload"] = pre
+        tables = p.get("tables") or {}
+        unknown = set(tables) - set(COMPONENTS)
+        if unknown:
+            raise ValueError(f"{label}: `tables` keys must be among {COMPONENTS}, got "
+                             f"{sorted(unknown)}.")
+        p["tables"] = {c: check_table(label, f"tables['{c}']", tab) for c, tab in tables.items()}
 
     def pack(self, marker_id, register_time_function, joint_rows):
         self.mi = self.marker_ids(marker_id, 0)
@@ -112,6 +126,9 @@ class Bushing(ForceFamily):
         self.K = np.array([e.params["stiffness"] for e in self.elements]).reshape(-1, 6, 6)
         self.D = np.array([e.params["damping"] for e in self.elements]).reshape(-1, 6, 6)
         self.W0 = np.array([e.params["preload"] for e in self.elements]).reshape(-1, 6)
+        self.tables = TablePack([e.params["tables"].get(c) for e in self.elements
+                                 for c in COMPONENTS])
 
     def evaluate(self, t, mb, P, A, V, W, r, R, fvals, lam, f, ch):
-        _bushing_jit(self.mi, self.mj, self.K, self.D, self.W0, mb, P, A, V, W, r, R, f, ch)
+        _bushing_jit(self.mi, self.mj, self.K, self.D, self.W0, self.tables.x, self.tables.y,
+                     self.tables.offsets, mb, P, A, V, W, r, R, f, ch)

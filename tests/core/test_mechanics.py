@@ -191,3 +191,22 @@ def test_event_locates_zero_crossing():
     np.testing.assert_allclose(down[0], np.pi / (2 * omega), atol=1e-8)
     np.testing.assert_allclose(up[0], 3 * np.pi / (2 * omega), atol=1e-8)
     assert res.t[-1] == pytest.approx(up[0], abs=1e-12)
+
+
+def test_bushing_tabulated_characteristic():
+    """A progressive table on the bushing's z component adds F_tab(x_z) to the linear force."""
+    model = fmbs.Model("bush", gravity=(0, 0, 0))
+    body = model.add_body("b", mass=1.0, inertia=(1.0, 1.0, 1.0), position=(0, 0, 0.02))
+    table = ([-0.05, 0.0, 0.01, 0.03], [-2e4, 0.0, 100.0, 1e4])
+    model.add_bushing("bu", model.ground.add_marker("i"), body.add_marker("j"),
+                      stiffness=[0, 0, 1e3, 0, 0, 0], damping=np.zeros(6), tables={"z": table})
+    from fmbs.outputs import OutputRecorder
+
+    system = model.finalize(assemble=False)
+    q = np.array([0, 0, 0.02, 1, 0, 0, 0.0])
+    ch = OutputRecorder(system).evaluate(0.0, q, np.zeros(6), np.zeros(0))
+    expected = 1e3 * 0.02 + 100.0 + (0.02 - 0.01) * (1e4 - 100.0) / 0.02
+    assert ch["force/bu/wrench"][2] == pytest.approx(-expected, rel=1e-12)
+    with pytest.raises(ValueError, match=r"bushing 'b2': `tables` keys must be among"):
+        model.add_bushing("b2", model.ground.add_marker("k"), body.add_marker("l"),
+                          stiffness=np.zeros(6), damping=np.zeros(6), tables={"w": table})
