@@ -177,3 +177,22 @@ def test_bricard_overconstrained_linkage(formulation):
     assert max(full) < 1e-7
     E = res.channel("system/energy")[:, 2]
     assert np.abs(E - E[0]).max() < 1e-5 * 5 * 9.81
+
+
+def test_assembly_keeps_the_given_body_and_closes_the_loop():
+    """Coupler and rocker placed 2–3 cm and 0.1 rad off; assembly keeps the crank's pose and
+    finds the closure of the loop (rocker angle from the root-finding reference, 1e-9 rad)."""
+    model = four_bar()
+    del model.drivers["motor"]
+    model._element_names.discard("motor")
+    c, r = model.bodies["coupler"], model.bodies["rocker"]
+    c.position = c.position + np.array([0.02, -0.03, 0.0])
+    c.orientation = rotation_about("z", 0.1) @ c.orientation
+    r.orientation = rotation_about("z", -0.1) @ r.orientation
+    system = model.finalize(keep=["crank"])
+    q = system.q0
+    R_crank = fmbs.rotations.rotation_matrix(q[3:7])
+    np.testing.assert_allclose(R_crank, rotation_about("z", THETA0), atol=1e-14)
+    R_rocker = fmbs.rotations.rotation_matrix(q[17:21])
+    angle = np.arctan2(R_rocker[1, 0], R_rocker[0, 0])
+    assert angle == pytest.approx(rocker_angle(THETA0, 1.9), abs=1e-9)
