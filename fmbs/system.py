@@ -32,6 +32,7 @@ from .forces import FAMILIES
 from .joints.library import DRIVER_KINDS, JOINT_ROWS
 from .joints.primitives import KIND_NAMES, evaluate_rows, marker_states
 from .rotations import quaternion_rate_matrix, rotation_matrix
+from .vec3 import matvec, row3
 
 TRIANGLE_TOL = 1e-9  # relative tolerance of the inertia triangle inequality
 
@@ -57,8 +58,8 @@ def inertial_forces(mass, J, gravity, w_B, w_C, f):
     for b in range(mass.size):
         for k in range(3):
             f[b, k] += mass[b] * gravity[k]
-        Jw = J[b] @ w_B[b]
-        w = w_C[b]
+        Jw = matvec(J, b, row3(w_B, b))
+        w = row3(w_C, b)
         f[b, 3] -= w[1] * Jw[2] - w[2] * Jw[1]
         f[b, 4] -= w[2] * Jw[0] - w[0] * Jw[2]
         f[b, 5] -= w[0] * Jw[1] - w[1] * Jw[0]
