@@ -4,37 +4,58 @@ The algorithm is that of `fmbs.integrate.bdf.BDF` (see its module docstring), st
 step and operation for operation, so that a run reproduces ``solve_dae`` with the
 Python BDF to the last bit: the same predictor, simplified Newton iteration with rate
 carry-over and cj-ratio damping, Jacobian/LU reuse, error test with ``error_scale`` and
-``index2``, order and step selection, projection hook and dense output. The whole step
-loop, the finite-difference iteration matrix and the LAPACK calls run in machine code;
-Python is entered once per chunk of ``chunk_steps`` stored points.
+``index2``, order and step selection, projection hook and dense output. The constants
+and the scalar helpers (``difference_operator``, ``error_test_factor``) are bdf.py's own.
 
-Bit-for-bit agreement rests on three facts (each checked by the tests):
+Compiled loop
+-------------
+`_advance` steps until it has stored ``chunk_steps`` points, reached the end or failed.
+All of the solver's state lives in arrays that it updates in place and that the Python
+wrapper keeps between calls: the float state ``fs`` (t, h, next h, h of the last step,
+cj of the factored matrix, Newton rate estimate and the cj it was measured at, bounds,
+failure data), the integer state ``st`` (order, order of the last step, equal steps,
+LU valid, matrix current, the counters, status, t_eval index, failure codes), the
+difference table ``D``, the current ``y, yp`` and the LU factors ``JT, piv``. A later
+call therefore continues exactly where the last one stopped (nothing depends on the
+chunk size); between chunks Python runs the callback and can handle signals.
 
-* the small matrix products, dot products and matrix-vector products go to BLAS through
-  ``np.dot`` in numba, as they do in NumPy (the OpenBLAS kernels of NumPy and SciPy
-  return identical results for these shapes);
-* the LU factorisation and solves are the same LAPACK ``dgetrf``/``dgetrs`` of
-  ``scipy.linalg`` (called here through ``scipy.linalg.cython_lapack``);
+``fun``, ``jac`` and ``project`` enter `_advance` as first-class function values
+(pointers) of fixed signatures, so it is compiled once per type of ``args`` and cached
+on disk like every other kernel here: a new residual costs only its own compilation.
+LAPACK (``dgetrf``/``dgetrs``) and BLAS (``dgemm``/``dgemv``/``ddot``) are called
+directly, through addresses from ``scipy.linalg.cython_lapack``/``cython_blas``.
+
+Bit-for-bit agreement with ``solve_dae`` rests on three facts (checked by the tests):
+
+* the small matrix products, dot products and matrix-vector products are the BLAS
+  calls that numba's ``np.dot`` makes (same routine, same arguments), which return what
+  NumPy's ``@`` and ``np.dot`` return for these shapes;
+* the LU factorisation and solves are the LAPACK routines behind
+  ``scipy.linalg.lapack.dgetrf``/``dgetrs``, which the Python BDF calls;
 * the only vectorised transcendental of the Python BDF, ``select_order``'s
-  ``array ** array``, is evaluated by calling NumPy's own ``power`` loop (it may differ
-  from the C library's ``pow`` in the last bit on SIMD builds); scalar powers are the
-  C library's ``pow`` in both. Should that loop be unavailable, the C ``pow`` is used
-  and results agree to rounding only (`NUMPY_POWER_LOOP` tells which).
+  ``array ** array``, is evaluated by NumPy's own ``power`` loop (on SIMD builds it may
+  differ from the C library's ``pow`` in the last bit); scalar powers are the C
+  library's ``pow`` in both. Should that loop not be found, the C ``pow`` is used and
+  results agree to rounding only (`NUMPY_POWER_LOOP` tells which).
 
-Not supported here (use ``solve_dae``): events, ``fixed_step``/``fixed_order``,
-``history``, NDF.
+Not supported here (use ``solve_dae``): events, ``error_transform``-like hooks,
+``fixed_step``/``fixed_order``, ``history``, NDF.
 """
 
 import ctypes
-import math
+import functools
+import hashlib
 import time
 
+import llvmlite.binding as llvm
 import numpy as np
-from numba import njit
+from numba import carray as numba_carray
+from numba import cfunc, njit, typeof, types
 from numba.core.dispatcher import Dispatcher
 from numba.extending import get_cython_function_address
 
 from . import bdf as _bdf
+from . import common as _common
 from .bdf import (
     CJ_RATIO_TOL,
     EARLY_DECREASE_BELOW,
@@ -98,21 +119,65 @@ FAIL_NONE, FAIL_MIN_STEP, FAIL_NEWTON, FAIL_MAX_STEPS = 0, 1, 2, 3
 R_NONE, R_ERROR_TEST, R_JAC_NONFINITE, R_SINGULAR = 0, 1, 2, 3
 R_RES_NONFINITE, R_CORR_NONFINITE, R_DIVERGED = 4, 5, 6
 
-# ------------------------------------------------------------------------ LAPACK, NumPy
-_vp = ctypes.c_void_p
-_dgetrf = ctypes.CFUNCTYPE(None, _vp, _vp, _vp, _vp, _vp, _vp)(
-    get_cython_function_address("scipy.linalg.cython_lapack", "dgetrf"))
-_dgetrs = ctypes.CFUNCTYPE(None, _vp, _vp, _vp, _vp, _vp, _vp, _vp, _vp, _vp)(
-    get_cython_function_address("scipy.linalg.cython_lapack", "dgetrs"))
+# ------------------------------------------------------------------------ disk cache
+def _sources_stamp():
+    h = hashlib.sha256()
+    for module in (_bdf, _common):
+        with open(module.__file__, "rb") as f:
+            h.update(f.read())
+    return h.hexdigest()
+
+
+#: The compiled code freezes constants and functions of bdf.py and common.py, but numba
+#: invalidates a disk cache only when the function's own file changes; so the cache
+#: stamp of every function here also holds a hash of those two files.
+_SOURCES_STAMP = _sources_stamp()
+
+
+def _jit(func):
+    """``njit(cache=True)`` whose disk cache is also invalidated by bdf.py/common.py edits."""
+    dispatcher = njit(cache=True)(func)
+    try:
+        cache_file = dispatcher._cache._cache_file
+        cache_file._source_stamp = (cache_file._source_stamp, _SOURCES_STAMP)
+    except AttributeError:  # pragma: no cover - other numba internals: own file only
+        pass
+    return dispatcher
+
+
+# ------------------------------------------------------------- LAPACK, BLAS, NumPy
+# LAPACK and BLAS from scipy.linalg.cython_lapack / cython_blas (the LAPACK behind
+# scipy.linalg.lapack, which bdf.BDF calls, and the BLAS that numba's np.dot calls, which
+# gives NumPy's results for these shapes), and NumPy's float64 ``power`` loop, called from
+# compiled code. The addresses come from get_cython_function_address; they are
+# registered as named symbols and declared as external functions instead of being
+# called through ctypes function objects, because a ctypes object embeds its raw address
+# in the machine code, which numba then refuses to cache on disk, while a named symbol
+# is resolved when cached code is loaded (after this module has registered it again).
+# Calling BLAS directly instead of through np.dot also saves most of the compile time.
+_vp = types.voidptr
 _ORD_N = ord("N")
 
 
-def _numpy_power_loop():
-    """NumPy's inner loop of ``power`` for float64 (``dd->d``) as a ctypes function.
+def _external(module, name, restype, nargs):
+    symbol = f"fmbs_bdf_jit_{name}"
+    llvm.add_symbol(symbol, get_cython_function_address(f"scipy.linalg.{module}", name))
+    return types.ExternalFunction(symbol, restype(*(_vp,) * nargs))
 
-    Read from the public ``PyUFuncObject`` struct (``functions`` / ``data`` tables,
-    ``numpy/ufuncobject.h``) and checked against ``np.power`` on random data; None if
-    anything does not match.
+
+_dgetrf = _external("cython_lapack", "dgetrf", types.void, 6)
+_dgetrs = _external("cython_lapack", "dgetrs", types.void, 9)
+_dgemm = _external("cython_blas", "dgemm", types.void, 13)
+_dgemv = _external("cython_blas", "dgemv", types.void, 11)
+_ddot = _external("cython_blas", "ddot", types.float64, 5)
+
+
+def _numpy_power_loop():
+    """Address of NumPy's inner loop of ``power`` for float64 (``dd->d``), or None.
+
+    Read from the public ``PyUFuncObject`` struct (``functions`` table,
+    ``numpy/ufuncobject.h``) and accepted only if it reproduces ``np.power`` on random
+    data. Its ``data`` entry must be NULL (it is for NumPy's own loops).
     """
     try:
         i = np.power.types.index("dd->d")
@@ -123,55 +188,120 @@ def _numpy_power_loop():
         functions = ctypes.c_void_p.from_address(base + off).value
         data = ctypes.c_void_p.from_address(base + off + ptr).value
         fptr = ctypes.c_void_p.from_address(functions + i * ptr).value
-        dptr = 0 if data is None else (ctypes.c_void_p.from_address(data + i * ptr).value or 0)
-        loop = ctypes.CFUNCTYPE(None, _vp, _vp, _vp, _vp)(fptr)
+        if data is not None and ctypes.c_void_p.from_address(data + i * ptr).value:
+            return None
+        loop = ctypes.CFUNCTYPE(None, *(ctypes.c_void_p,) * 4)(fptr)
         rng = np.random.default_rng(12345)
         for m in (1, 3, 40):
             a = rng.uniform(1e-12, 1e3, m)
+            a[0] = 0.0 if m == 3 else a[0]
             b = -1.0 / rng.integers(1, 8, m)
             out = np.empty(m)
             args = np.array([a.ctypes.data, b.ctypes.data, out.ctypes.data], dtype=np.intp)
             dims = np.array([m], dtype=np.intp)
             steps = np.full(3, 8, dtype=np.intp)
-            loop(args.ctypes.data, dims.ctypes.data, steps.ctypes.data, dptr)
-            if not np.array_equal(out, a ** b):
-                return None, 0
-        return loop, dptr
-    except Exception:  # pragma: no cover - any NumPy without the public struct
-        return None, 0
+            loop(args.ctypes.data, dims.ctypes.data, steps.ctypes.data, None)
+            with np.errstate(divide="ignore"):
+                if not np.array_equal(out, a ** b):
+                    return None
+        return fptr
+    except Exception:  # pragma: no cover - a NumPy without the public struct
+        return None
 
 
-_np_power, _NP_POWER_DATA = _numpy_power_loop()
-#: True when `select_order`'s powers are NumPy's own loop (bit-identical to ``BDF``).
-NUMPY_POWER_LOOP = _np_power is not None
-if not NUMPY_POWER_LOOP:  # pragma: no cover
-    def _np_power(args, dims, steps, data):  # noqa: F811 - placeholder, never called
-        pass
+def _c_power_loop():  # pragma: no cover - fallback only
+    """The same loop with the C library's ``pow`` (contiguous float64 only)."""
+    sig = types.void(types.CPointer(types.CPointer(types.float64)),
+                     types.CPointer(types.intp), types.CPointer(types.intp), _vp)
+
+    @cfunc(sig)
+    def loop(args, dims, steps, data):
+        a = numba_carray(args[0], dims[0])
+        b = numba_carray(args[1], dims[0])
+        out = numba_carray(args[2], dims[0])
+        for i in range(dims[0]):
+            out[i] = np.inf if a[i] == 0 else a[i] ** b[i]
+
+    return loop
 
 
-@njit
-def _lu_factor(JT, piv, iw):
+_NUMPY_POWER_ADDRESS = _numpy_power_loop()
+#: True when `select_order`'s powers are NumPy's own loop (bit-identical to ``BDF``);
+#: otherwise the C ``pow`` is used and results agree with ``solve_dae`` to rounding only.
+NUMPY_POWER_LOOP = _NUMPY_POWER_ADDRESS is not None
+_C_POWER_LOOP = None if NUMPY_POWER_LOOP else _c_power_loop()   # kept alive
+llvm.add_symbol("fmbs_bdf_jit_power",
+                _NUMPY_POWER_ADDRESS if NUMPY_POWER_LOOP else _C_POWER_LOOP.address)
+_np_power = types.ExternalFunction("fmbs_bdf_jit_power", types.void(*(_vp,) * 4))
+
+
+@_jit
+def _lu_factor(JT, piv):
     """LU of the matrix whose column-major storage is the C-order array ``JT``; info."""
+    iw = np.empty(2, dtype=np.int32)
     iw[0] = JT.shape[0]
     iw[1] = 0
     _dgetrf(iw.ctypes, iw.ctypes, JT.ctypes, iw.ctypes, piv.ctypes, iw[1:].ctypes)
     return iw[1]
 
 
-@njit
-def _lu_solve(JT, piv, b, iw):
+@_jit
+def _lu_solve(JT, piv, b):
     """Solve in place with the factors of `_lu_factor` (``trans = 'N'``)."""
+    iw = np.empty(4, dtype=np.int32)
     iw[0] = JT.shape[0]
     iw[1] = 1
     iw[2] = 0
-    iw[3] = _ORD_N
+    iw[3] = _ORD_N          # a Fortran character argument: only its first byte is read
     _dgetrs(iw[3:].ctypes, iw.ctypes, iw[1:].ctypes, JT.ctypes, iw.ctypes, piv.ctypes,
             b.ctypes, iw.ctypes, iw[2:].ctypes)
 
 
-@njit
-def _select_order(error_m, error_norm, error_p, order, safety, use_np_power):
-    """`bdf.select_order` with NumPy's ``power`` loop (or the C ``pow``)."""
+@_jit
+def _matmul(A, B, C):
+    """``C = A @ B`` for C-contiguous matrices, the dgemm call of numba's np.dot."""
+    m, k = A.shape
+    n = B.shape[1]
+    iw = np.empty(4, dtype=np.int32)
+    iw[0] = _ORD_N
+    iw[1] = n
+    iw[2] = m
+    iw[3] = k
+    dw = np.zeros(2)
+    dw[0] = 1.0
+    # Column-major view: C^T = B^T A^T.
+    _dgemm(iw.ctypes, iw.ctypes, iw[1:].ctypes, iw[2:].ctypes, iw[3:].ctypes, dw.ctypes,
+           B.ctypes, iw[1:].ctypes, A.ctypes, iw[3:].ctypes, dw[1:].ctypes, C.ctypes,
+           iw[1:].ctypes)
+
+
+@_jit
+def _matvec_t(A, b, out):
+    """``out = A.T @ b`` for a C-contiguous ``A`` (dgemv 'N' on its column-major view)."""
+    k, n = A.shape
+    iw = np.empty(4, dtype=np.int32)
+    iw[0] = _ORD_N
+    iw[1] = n
+    iw[2] = k
+    iw[3] = 1
+    dw = np.zeros(2)
+    dw[0] = 1.0
+    _dgemv(iw.ctypes, iw[1:].ctypes, iw[2:].ctypes, dw.ctypes, A.ctypes, iw[1:].ctypes,
+           b.ctypes, iw[3:].ctypes, dw[1:].ctypes, out.ctypes, iw[3:].ctypes)
+
+
+@_jit
+def _sumsq(x):
+    """``np.dot(x, x)`` (BLAS ddot)."""
+    iw = np.empty(2, dtype=np.int32)
+    iw[0] = x.size
+    iw[1] = 1
+    return _ddot(iw.ctypes, x.ctypes, iw[1:].ctypes, x.ctypes, iw[1:].ctypes)
+
+
+@_jit
+def _select_order(error_m, error_norm, error_p, order, safety):
+    """`bdf.select_order` with NumPy's ``power`` loop on the three estimates."""
     # One buffer [base, exponent, result]: its raw address goes to C, and reading the
     # result afterwards keeps it alive until then.
     buf = np.empty(9)
@@ -180,17 +310,14 @@ def _select_order(error_m, error_norm, error_p, order, safety, use_np_power):
     buf[2] = error_p
     for i in range(3):
         buf[3 + i] = -1.0 / (order + i)
-    if use_np_power:
-        ptrs = np.empty(3, dtype=np.intp)
-        ptrs[0] = buf.ctypes.data
-        ptrs[1] = buf.ctypes.data + 3 * 8
-        ptrs[2] = buf.ctypes.data + 6 * 8
-        dims = np.full(1, 3, dtype=np.intp)
-        steps = np.full(3, 8, dtype=np.intp)
-        _np_power(ptrs.ctypes, dims.ctypes, steps.ctypes, _NP_POWER_DATA)
-    else:
-        for i in range(3):
-            buf[6 + i] = np.inf if buf[i] == 0 else buf[i] ** buf[3 + i]
+    ptrs = np.empty(3, dtype=np.intp)
+    ptrs[0] = buf.ctypes.data
+    ptrs[1] = buf.ctypes.data + 3 * 8
+    ptrs[2] = buf.ctypes.data + 6 * 8
+    dims = np.full(1, 3, dtype=np.intp)
+    steps = np.full(3, 8, dtype=np.intp)
+    # (The loop ignores its data pointer; NumPy's table holds NULL.)
+    _np_power(ptrs.ctypes, dims.ctypes, steps.ctypes, dims.ctypes)
     factors = buf[6:9]
     i = np.argmax(factors)
     return i - 1, min(MAX_FACTOR, safety * factors[i])
@@ -198,67 +325,85 @@ def _select_order(error_m, error_norm, error_p, order, safety, use_np_power):
 
 # ------------------------------------------------------------- fun-independent kernels
 # bdf.py's scalar helpers, compiled as they are.
-_difference_operator = njit(cache=True)(_bdf.difference_operator)
-_error_test_factor = njit(cache=True)(_bdf.error_test_factor)
+_difference_operator = _jit(_bdf.difference_operator)
+_error_test_factor = _jit(_bdf.error_test_factor)
 
 
-@njit(cache=True)
-def _newton_polynomial_values(order, s):
-    """`bdf.newton_polynomial_values` (same products in the same order)."""
-    B = np.ones((s.size, order + 1))
-    for i in range(s.size):
+@_jit
+def _change_D(D, order, factor):
+    """`bdf.change_D`: ``D[:k+1] <- (P B(factor)) D[:k+1]``.
+
+    ``B = newton_polynomial_values(order, -factor * arange(order + 1))``, the cumulative
+    products formed in the same order as ``np.cumprod``.
+    """
+    k1 = order + 1
+    n = D.shape[1]
+    B = np.empty((k1, k1))
+    for i in range(k1):
+        s = -factor * i
+        B[i, 0] = 1.0
         b = 1.0
         for m in range(order):
-            x = (s[i] + m) / (m + 1)
+            x = (s + m) / (m + 1)
             b = x if m == 0 else b * x
             B[i, m + 1] = b
-    return B
+    PB = np.empty((k1, k1))
+    _matmul(_difference_operator(order), B, PB)
+    out = np.empty((k1, n))
+    _matmul(PB, D[:k1], out)
+    for i in range(k1):
+        for j in range(n):
+            D[i, j] = out[i, j]
 
 
-@njit(cache=True)
-def _change_D(D, order, factor):
-    """`bdf.change_D`: ``D[:k+1] <- (P B(factor)) D[:k+1]``."""
-    s = np.empty(order + 1)
-    for j in range(order + 1):
-        s[j] = -factor * j
-    B = _newton_polynomial_values(order, s)
-    PB = np.dot(_difference_operator(order), B)
-    D[:order + 1] = np.dot(PB, D[:order + 1])
-
-
-@njit(cache=True)
+@_jit
 def _update_D(D, order, d):
-    """`bdf.update_D` with ``S = triu(ones)``."""
-    D[order + 2] = d - D[order + 1]
-    D[order + 1] = d
-    S = np.triu(np.ones((order + 2, order + 2)))
-    D[:order + 2] = np.dot(S, D[:order + 2])
+    """`bdf.update_D`: ``D[:k+2] <- S D[:k+2]`` with ``S = triu(ones)``."""
+    n = D.shape[1]
+    for j in range(n):
+        D[order + 2, j] = d[j] - D[order + 1, j]
+        D[order + 1, j] = d[j]
+    k2 = order + 2
+    S = np.zeros((k2, k2))
+    for i in range(k2):
+        for j in range(i, k2):
+            S[i, j] = 1.0
+    out = np.empty((k2, n))
+    _matmul(S, D[:k2], out)
+    for i in range(k2):
+        for j in range(n):
+            D[i, j] = out[i, j]
 
 
-@njit(cache=True)
+@_jit
 def _predict(D, order, gamma, alpha, cj, y_pred, yp_pred):
     """``y_pred = sum D[:k+1]``, ``yp_pred = cj sum gamma_j D[j] / alpha_k`` as in BDF."""
+    n = D.shape[1]
     C = np.empty((2, order + 1))
-    C[0, :] = 1.0
+    for j in range(order + 1):
+        C[0, j] = 1.0
     C[1, 0] = 0.0 / alpha[order]
     for j in range(1, order + 1):
         C[1, j] = gamma[j] / alpha[order]
-    pred = np.dot(C, D[:order + 1])
-    y_pred[:] = pred[0]
-    yp_pred[:] = pred[1] * cj
+    pred = np.empty((2, n))
+    _matmul(C, D[:order + 1], pred)
+    for i in range(n):
+        y_pred[i] = pred[0, i]
+        yp_pred[i] = pred[1, i] * cj
 
 
-@njit(cache=True)
+@_jit
 def _wrms(v, w, x, n_active):
-    """``sqrt(sum((v w)^2) / n_active)`` through BLAS ``ddot`` as in NumPy."""
+    """``sqrt(sum((v w)^2) / n_active)`` (``x``: work array)."""
     for i in range(v.size):
         x[i] = v[i] * w[i]
-    return np.sqrt(np.dot(x, x) / n_active)
+    return np.sqrt(_sumsq(x) / n_active)
 
 
-@njit(cache=True)
+@_jit
 def _dense_eval(t, h, k, D, te, y_out, yp_out):
     """`bdf.BdfDenseOutput` at one time ``te`` (history ``D[:k+1]`` of the last step)."""
+    n = D.shape[1]
     s = (te - t) / h
     x = np.empty(k)
     b = np.empty(k)
@@ -268,50 +413,63 @@ def _dense_eval(t, h, k, D, te, y_out, yp_out):
     b[0] = x[0]
     for j in range(1, k):
         b[j] = b[j - 1] * x[j]
-    DkT = D[1:k + 1].T
-    y_out[:] = D[0] + np.dot(DkT, b)
+    Dk = D[1:k + 1]
+    _matvec_t(Dk, b, yp_out)
+    for i in range(n):
+        y_out[i] = D[0, i] + yp_out[i]
     db[0] = 1.0 / h
     for j in range(1, k):
         db[j] = db[j - 1] * x[j] + b[j - 1] / ((j + 1) * h)
-    yp_out[:] = np.dot(DkT, db)
+    _matvec_t(Dk, db, yp_out)
 
 
-@njit(cache=True)
+@_jit
 def _emit(fs, st, D, y, yp, t_eval, out_t, out_y, out_yp, out_c, n_out):
     """Store the ``t_eval`` points of the last step (up to the buffer size)."""
+    n = y.size
     i = st[I_IEVAL]
     t = fs[F_T]
     while n_out < out_t.size and i < t_eval.size and t_eval[i] <= t:
         te = t_eval[i]
         out_t[n_out] = te
         if te == t:
-            out_y[n_out] = y
-            out_yp[n_out] = yp
+            for j in range(n):
+                out_y[n_out, j] = y[j]
+                out_yp[n_out, j] = yp[j]
         else:
             _dense_eval(t, fs[F_H_USED], st[I_ORDER_USED], D, te, out_y[n_out], out_yp[n_out])
-        out_c[n_out] = st[I_NFEV:I_NFEV + N_COUNTERS]
+        for j in range(N_COUNTERS):
+            out_c[n_out, j] = st[I_NFEV + j]
         n_out += 1
         i += 1
     st[I_IEVAL] = i
     return n_out
 
 
-@njit(cache=True)
+@_jit
 def _noop_jac(t, y, yp, cj, args, J):  # pragma: no cover - compiled only
     pass
 
 
-@njit(cache=True)
+@_jit
 def _noop_project(t, y, yp, args):  # pragma: no cover - compiled only
     pass
 
 
 # ------------------------------------------------------------- kernels calling `fun`
-@njit
+# Work rows of the (N_WORK, n) array ``wk`` passed down from `_advance`.
+W_Y_PRED, W_YP_PRED, W_SCALE, W_W_NEWTON, W_F0, W_F, W_DELTA, W_X = 0, 1, 2, 3, 4, 5, 6, 7
+W_Y_NEW, W_YP_NEW, W_ERR_W, W_D, W_H_FAC, W_Y_BEFORE = 8, 9, 10, 11, 12, 13
+W_Y_PERT, W_YP_PERT, W_FP, W_FD_DELTA, W_FD_SMALL = 14, 15, 16, 17, 18
+N_WORK = 19
+
+
+@_jit
 def _fd_matrix(fun, args, t, y, yp, cj, F0, h, scale, JT, wk, st):
     """`common.fd_iteration_matrix` into ``JT`` (row j = column j of the matrix)."""
     n = y.size
-    y_pert, yp_pert, Fp, delta, small = wk[0], wk[1], wk[2], wk[3], wk[4]
+    y_pert, yp_pert, Fp = wk[W_Y_PERT], wk[W_YP_PERT], wk[W_FP]
+    delta, small = wk[W_FD_DELTA], wk[W_FD_SMALL]
     sqrt_eps = np.sqrt(EPS)
     for j in range(n):
         hyp = h * yp[j]
@@ -320,8 +478,8 @@ def _fd_matrix(fun, args, t, y, yp, cj, F0, h, scale, JT, wk, st):
         floor = sqrt_eps * size
         delta[j] = (y[j] + sign * max(floor, scale[j])) - y[j]
         small[j] = (y[j] + sign * max(floor, FD_MAX_REL_INCREMENT * size)) - y[j]
-    y_pert[:] = y
-    yp_pert[:] = yp
+        y_pert[j] = y[j]
+        yp_pert[j] = yp[j]
     for j in range(n):
         dj = delta[j]
         y_pert[j] = y[j] + dj
@@ -347,23 +505,26 @@ def _fd_matrix(fun, args, t, y, yp, cj, F0, h, scale, JT, wk, st):
                     JT[j, i] = diff / dj
 
 
-@njit
-def _setup(fun, jac, use_jac, args, t_new, y_pred, yp_pred, cj, F0, h, scale,
-           JT, piv, iw, fs, st, wk):
-    """`BDF._setup`: new iteration matrix and LU; returns (reason code, component)."""
-    n = y_pred.size
+@_jit
+def _setup(fun, jac, use_jac, args, t_new, cj, h, JT, piv, fs, st, wk):
+    """`BDF._setup` at the prediction in ``wk``; returns (reason code, component)."""
+    n = JT.shape[0]
+    y_pred, yp_pred = wk[W_Y_PRED], wk[W_YP_PRED]
     st[I_NJEV] += 1
     st[I_LU_OK] = 0
     if use_jac:
-        JT[:] = 0.0
+        for j in range(n):
+            for i in range(n):
+                JT[j, i] = 0.0
         jac(t_new, y_pred, yp_pred, cj, args, JT.T)
     else:
-        _fd_matrix(fun, args, t_new, y_pred, yp_pred, cj, F0, h, scale, JT, wk, st)
+        _fd_matrix(fun, args, t_new, y_pred, yp_pred, cj, wk[W_F0], h, wk[W_SCALE], JT, wk,
+                   st)
     for j in range(n):
         for i in range(n):
             if not np.isfinite(JT[j, i]):
                 return R_JAC_NONFINITE, j
-    info = _lu_factor(JT, piv, iw)
+    info = _lu_factor(JT, piv)
     st[I_NLU] += 1
     if info > 0:
         return R_SINGULAR, info - 1
@@ -374,17 +535,20 @@ def _setup(fun, jac, use_jac, args, t_new, y_pred, yp_pred, cj, F0, h, scale,
     return R_NONE, 0
 
 
-@njit
-def _newton(fun, args, t_new, y_pred, yp_pred, cj, F0, JT, piv, iw, weights, tol, ss,
-            cj_ratio, y, yp, F, delta, x, st):
-    """`bdf.solve_bdf_dae`; returns (status, n_iter, measured ss or NaN).
+@_jit
+def _newton(fun, args, t_new, cj, JT, piv, tol, ss, cj_ratio, st, wk):
+    """`bdf.solve_bdf_dae` from the prediction in ``wk``; (status, n_iter, measured ss).
 
-    ``y, yp`` receive the last iterate and ``F`` the last residual.
+    The measured ``ss`` is NaN where the Python version returns None. The last iterate
+    is left in the Y_NEW/YP_NEW rows of ``wk``, the last residual in its F row.
     """
+    y_pred, yp_pred, weights, F0 = wk[W_Y_PRED], wk[W_YP_PRED], wk[W_W_NEWTON], wk[W_F0]
+    y, yp, F, delta, x = wk[W_Y_NEW], wk[W_YP_NEW], wk[W_F], wk[W_DELTA], wk[W_X]
     n = y.size
-    y[:] = y_pred
-    yp[:] = yp_pred
-    F[:] = F0
+    for i in range(n):
+        y[i] = y_pred[i]
+        yp[i] = yp_pred[i]
+        F[i] = F0[i]
     damping = 2.0 / (1.0 + cj_ratio)
     norm_first = 0.0
     measured = np.nan
@@ -392,8 +556,9 @@ def _newton(fun, args, t_new, y_pred, yp_pred, cj, F0, JT, piv, iw, weights, tol
         if k:
             fun(t_new, y, yp, args, F)
             st[I_NFEV] += 1
-        delta[:] = F
-        _lu_solve(JT, piv, delta, iw)
+        for i in range(n):
+            delta[i] = F[i]
+        _lu_solve(JT, piv, delta)
         if cj_ratio != 1.0:
             for i in range(n):
                 delta[i] *= damping
@@ -402,7 +567,6 @@ def _newton(fun, args, t_new, y_pred, yp_pred, cj, F0, JT, piv, iw, weights, tol
             return NEWTON_NONFINITE, k + 1, np.nan
         for i in range(n):
             y[i] -= delta[i]
-        for i in range(n):
             yp[i] -= cj * delta[i]
         if k == 0:
             norm_first = dnorm
@@ -418,14 +582,14 @@ def _newton(fun, args, t_new, y_pred, yp_pred, cj, F0, JT, piv, iw, weights, tol
     return NEWTON_DIVERGED, NEWTON_MAXITER, np.nan
 
 
-@njit
-def _step(fun, jac, use_jac, args, fs, st, D, y, yp, JT, piv, iw, atol, es, i2,
-          gamma, alpha, error_const, use_np_power, wk):
-    """`BDF._step_impl` (without the projection); False and failure codes on failure."""
+@_jit
+def _step(fun, jac, use_jac, args, fs, st, D, y, yp, JT, piv, atol, es, i2,
+          gamma, alpha, error_const, wk):
+    """`BDF._step_impl` without the projection; False (and the failure codes) on failure."""
     n = y.size
-    y_pred, yp_pred, scale, w_newton, F0, F = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5]
-    delta, x, y_new, yp_new, err_w, d, h_fac = wk[6], wk[7], wk[8], wk[9], wk[10], wk[11], wk[12]
-    fd_wk = wk[13:18]
+    y_pred, yp_pred, scale, w_newton = wk[W_Y_PRED], wk[W_YP_PRED], wk[W_SCALE], wk[W_W_NEWTON]
+    F0, F, x, h_fac = wk[W_F0], wk[W_F], wk[W_X], wk[W_H_FAC]
+    y_new, yp_new, err_w, d = wk[W_Y_NEW], wk[W_YP_NEW], wk[W_ERR_W], wk[W_D]
     t = fs[F_T]
     t_bound = fs[F_T_BOUND]
     order = st[I_ORDER]
@@ -434,6 +598,7 @@ def _step(fun, jac, use_jac, args, fs, st, D, y, yp, JT, piv, iw, atol, es, i2,
 
     remaining = t_bound - t
     h = min(fs[F_H_NEXT], fs[F_MAX_STEP])
+    # A remainder at rounding level would make a sliver last step.
     hits_bound = h >= remaining - 100 * EPS * abs(t_bound)
     if hits_bound:
         h = remaining
@@ -445,7 +610,7 @@ def _step(fun, jac, use_jac, args, fs, st, D, y, yp, JT, piv, iw, atol, es, i2,
 
     n_newton_fail = 0
     n_error_fail = 0
-    r_code = R_NONE
+    r_code = R_NONE         # the Python version's `reason`, as a code and its values
     r_comp = 0
     r_t = 0.0
     r_h = 0.0
@@ -454,32 +619,33 @@ def _step(fun, jac, use_jac, args, fs, st, D, y, yp, JT, piv, iw, atol, es, i2,
     t_new = t
     error_norm = 0.0
     safety = 0.0
+    failed = False
     while True:
         if h < min_step:
             st[I_FAIL_CODE] = FAIL_MIN_STEP
             fs[F_FAIL_H] = h
             fs[F_FAIL_MIN_STEP] = min_step
             fs[F_FAIL_T] = t
+            failed = True
             break
         t_new = t_bound if hits_bound else t + h
         cj = alpha[order] / h
         _predict(D, order, gamma, alpha, cj, y_pred, yp_pred)
         for i in range(n):
             scale[i] = atol[i] + rtol * abs(y_pred[i])
-        for i in range(n):
-            h_fac[i] = 1.0 + (h - 1.0) * i2[i]
-        for i in range(n):
+            h_fac[i] = 1.0 + (h - 1.0) * i2[i]    # index-2 components: their h-multiple
             w_newton[i] = h_fac[i] / scale[i]
 
         fun(t_new, y_pred, yp_pred, args, F0)
         st[I_NFEV] += 1
         status = NEWTON_NONFINITE
-        F[:] = F0
+        for i in range(n):
+            F[i] = F0[i]
         if np.isfinite(np.sum(F0)):
             r_code = R_NONE
             if st[I_LU_OK] == 0 or abs(cj / fs[F_CJ_LU] - 1.0) > CJ_RATIO_TOL:
-                r_code, r_comp = _setup(fun, jac, use_jac, args, t_new, y_pred, yp_pred, cj,
-                                        F0, h, scale, JT, piv, iw, fs, st, fd_wk)
+                r_code, r_comp = _setup(fun, jac, use_jac, args, t_new, cj, h, JT, piv, fs,
+                                        st, wk)
                 r_t = t_new
             while r_code == R_NONE:
                 # A rate measured with another cj says nothing about this one.
@@ -487,16 +653,16 @@ def _step(fun, jac, use_jac, args, fs, st, D, y, yp, JT, piv, iw, atol, es, i2,
                     ss = max(fs[F_SS], NEWTON_MIN_CARRIED_SS)
                 else:
                     ss = NEWTON_SS_AFTER_SETUP
-                status, n_iter, ss_meas = _newton(
-                    fun, args, t_new, y_pred, yp_pred, cj, F0, JT, piv, iw, w_newton,
-                    NEWTON_TOL_FACTOR, ss, cj / fs[F_CJ_LU], y_new, yp_new, F, delta, x, st)
+                status, n_iter, ss_meas = _newton(fun, args, t_new, cj, JT, piv,
+                                                  NEWTON_TOL_FACTOR, ss, cj / fs[F_CJ_LU],
+                                                  st, wk)
                 if not np.isnan(ss_meas):
                     fs[F_SS] = ss_meas
                     fs[F_SS_CJ] = cj
                 if status == NEWTON_CONVERGED or st[I_JAC_CURRENT] != 0:
                     break
-                r_code, r_comp = _setup(fun, jac, use_jac, args, t_new, y_pred, yp_pred, cj,
-                                        F0, h, scale, JT, piv, iw, fs, st, fd_wk)
+                r_code, r_comp = _setup(fun, jac, use_jac, args, t_new, cj, h, JT, piv, fs,
+                                        st, wk)
                 r_t = t_new
 
         if r_code == R_NONE and status != NEWTON_CONVERGED:
@@ -520,6 +686,7 @@ def _step(fun, jac, use_jac, args, fs, st, D, y, yp, JT, piv, iw, atol, es, i2,
                 st[I_FAIL_COUNT] = n_newton_fail
                 fs[F_FAIL_T] = t
                 fs[F_FAIL_H] = h
+                failed = True
                 break
             h *= NEWTON_FAILURE_FACTOR
             _change_D(D, order, NEWTON_FAILURE_FACTOR)
@@ -550,7 +717,7 @@ def _step(fun, jac, use_jac, args, fs, st, D, y, yp, JT, piv, iw, atol, es, i2,
         r_code = R_ERROR_TEST
         r_t = t_new
 
-    if st[I_FAIL_CODE] != FAIL_NONE:
+    if failed:
         st[I_R_CODE] = r_code
         st[I_R_COMP] = r_comp
         fs[F_R_T] = r_t
@@ -560,8 +727,9 @@ def _step(fun, jac, use_jac, args, fs, st, D, y, yp, JT, piv, iw, atol, es, i2,
 
     # Accept the step.
     fs[F_T] = t_new
-    y[:] = y_new
-    yp[:] = yp_new
+    for i in range(n):
+        y[i] = y_new[i]
+        yp[i] = yp_new[i]
     _update_D(D, order, d)
     fs[F_H_USED] = h
     st[I_ORDER_USED] = order
@@ -578,13 +746,13 @@ def _step(fun, jac, use_jac, args, fs, st, D, y, yp, JT, piv, iw, atol, es, i2,
             error_p = error_const[order + 1] * _wrms(D[order + 2], err_w, x, n_active)
         else:
             error_p = np.inf
-        delta_order, factor = _select_order(error_m, error_norm, error_p, order, safety,
-                                            use_np_power)
+        delta_order, factor = _select_order(error_m, error_norm, error_p, order, safety)
         if not (delta_order == 0 and 1.0 <= factor < MIN_INCREASE):
             st[I_ORDER] = order + delta_order
             fs[F_H_NEXT] = fs[F_H_USED] * factor
             st[I_N_EQUAL] = 0
     else:
+        # Between order selections only decreases are taken (see BDF._step_impl).
         factor = safety * error_norm ** (-1.0 / (order + 1)) if error_norm > 0 else 1.0
         if factor < EARLY_DECREASE_BELOW:
             fs[F_H_NEXT] = h * max(MIN_DECREASE, factor)
@@ -592,25 +760,20 @@ def _step(fun, jac, use_jac, args, fs, st, D, y, yp, JT, piv, iw, atol, es, i2,
     return True
 
 
-@njit
 def _advance(fun, jac, project, args, use_jac, use_project, fs, st, D, y, yp, JT, piv,
-             atol, es, i2, gamma, alpha, error_const, use_np_power, t_eval,
-             out_t, out_y, out_yp, out_c):
+             atol, es, i2, gamma, alpha, error_const, t_eval, out_t, out_y, out_yp, out_c):
     """Step until ``out_t.size`` points are stored, the end is reached or a failure.
 
     All of the solver's state is in ``fs, st, D, y, yp, JT, piv`` (updated in place), so
     a later call continues exactly where this one stopped. Returns the number of points
-    stored in ``out_*`` (``out_c``: the counters at each point).
+    stored in ``out_*`` (``out_c``: the counters at each point). Compiled by `_driver`.
     """
     n = y.size
-    iw = np.zeros(8, dtype=np.int32)
-    wk = np.empty((18, n))
-    wk_rows = (wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6], wk[7], wk[8], wk[9],
-               wk[10], wk[11], wk[12], wk[13], wk[14], wk[15], wk[16], wk[17])
-    y_before = np.empty(n)
+    wk = np.empty((N_WORK, n))
+    y_before = wk[W_Y_BEFORE]
     cap = out_t.size
     use_teval = st[I_USE_TEVAL] != 0
-    n_out = 0
+    n_out = np.int64(0)     # not a literal: `_emit` is compiled once
     if use_teval and st[I_NSTEPS] > 0:
         # Points of the last step that did not fit into the previous chunk.
         n_out = _emit(fs, st, D, y, yp, t_eval, out_t, out_y, out_yp, out_c, n_out)
@@ -622,13 +785,14 @@ def _advance(fun, jac, project, args, use_jac, use_project, fs, st, D, y, yp, JT
             st[I_FAIL_CODE] = FAIL_MAX_STEPS
             break
         t = fs[F_T]
-        if not _step(fun, jac, use_jac, args, fs, st, D, y, yp, JT, piv, iw, atol, es, i2,
-                     gamma, alpha, error_const, use_np_power, wk_rows):
+        if not _step(fun, jac, use_jac, args, fs, st, D, y, yp, JT, piv, atol, es, i2,
+                     gamma, alpha, error_const, wk):
             st[I_STATUS] = FAILED
             break
         if use_project:
             # BDF.apply_projection: every difference contains y_n with coefficient one.
-            y_before[:] = y
+            for j in range(n):
+                y_before[j] = y[j]
             project(fs[F_T], y, yp, args)
             k3 = st[I_ORDER_USED] + 3
             for j in range(n):
@@ -643,13 +807,53 @@ def _advance(fun, jac, project, args, use_jac, use_project, fs, st, D, y, yp, JT
             n_out = _emit(fs, st, D, y, yp, t_eval, out_t, out_y, out_yp, out_c, n_out)
         else:
             out_t[n_out] = fs[F_T]
-            out_y[n_out] = y
-            out_yp[n_out] = yp
-            out_c[n_out] = st[I_NFEV:I_NFEV + N_COUNTERS]
+            for j in range(n):
+                out_y[n_out, j] = y[j]
+                out_yp[n_out, j] = yp[j]
+            for j in range(N_COUNTERS):
+                out_c[n_out, j] = st[I_NFEV + j]
             n_out += 1
         if n_out >= cap:
             break
     return n_out
+
+
+_VEC = types.float64[::1]
+_MAT = types.float64[:, ::1]
+_DRIVERS = {}
+
+
+@functools.lru_cache(maxsize=None)
+def function_types(args_type):
+    """First-class function types of ``fun``, ``jac`` and ``project`` for ``args_type``."""
+    fun_t = types.FunctionType(types.void(types.float64, _VEC, _VEC, args_type, _VEC))
+    jac_t = types.FunctionType(types.void(types.float64, _VEC, _VEC, types.float64,
+                                          args_type, types.float64[::1, :]))
+    project_t = types.FunctionType(types.void(types.float64, _VEC, _VEC, args_type))
+    return fun_t, jac_t, project_t
+
+
+def _driver(args_type):
+    """`_advance` compiled for one type of ``args`` (and cached on disk).
+
+    ``fun``, ``jac`` and ``project`` are first-class function values (pointers) in it,
+    so the compiled loop does not depend on them: a new residual costs only its own
+    compilation, not the loop's. The dispatcher's compilation is then disabled so that
+    a call with numba dispatchers converts them to these function types instead of
+    specialising the loop on them.
+    """
+    driver = _DRIVERS.get(args_type)
+    if driver is None:
+        fun_t, jac_t, project_t = function_types(args_type)
+        sig = types.int64(fun_t, jac_t, project_t, args_type, types.boolean, types.boolean,
+                          _VEC, types.int64[::1], _MAT, _VEC, _VEC, _MAT, types.int32[::1],
+                          _VEC, _VEC, _VEC, _VEC, _VEC, _VEC, _VEC,
+                          _VEC, _MAT, _MAT, types.int64[:, ::1])
+        driver = _jit(_advance)
+        driver.compile(sig)
+        driver.disable_compile()
+        _DRIVERS[args_type] = driver
+    return driver
 
 
 # ------------------------------------------------------------------------ Python side
@@ -659,6 +863,21 @@ def _check_jitted(f, name, allow_none=False):
         raise ValueError(f"`{name}` must be a numba-jitted function (numba.njit), got "
                          f"{type(f).__name__}; use `solve_dae` for Python callables.")
     return f
+
+
+_COMPILED = set()     # (dispatcher, function type) pairs compiled already
+
+
+def _compile_for(f, function_type, name, form, args_type):
+    """Compile a user function for its first-class signature, naming it on failure."""
+    if (f, function_type) in _COMPILED:
+        return
+    try:
+        f.compile(function_type.signature)
+    except Exception as exc:
+        raise ValueError(f"`{name}` must be a numba function {form} for float64 arrays "
+                         f"and `args` of type {args_type}: {exc}") from exc
+    _COMPILED.add((f, function_type))
 
 
 def _reason_text(code, t, h, comp, val, names):
@@ -750,10 +969,12 @@ max_steps, component_names
 
     Notes
     -----
-    The compiled loop is specialised to ``fun``, ``jac``, ``project`` and the type of
-    ``args``, so the first call with new functions compiles it (a few seconds); later
-    calls start at once. Unlike an interpreted loop it cannot be interrupted inside a
-    chunk.
+    ``fun``, ``jac`` and ``project`` are compiled for float64 C-contiguous ``y, yp,
+    out`` (``J``: Fortran-contiguous) and ``numba.typeof(args)``, and passed to the
+    compiled loop as function pointers. The loop itself is compiled once per type of
+    ``args`` and cached on disk (about 7 s the first time on this machine, then about
+    0.5 s to load in a new process); a new residual costs only its own compilation.
+    A chunk cannot be interrupted (Ctrl-C takes effect between chunks).
     """
     wall_start = time.perf_counter()
     if events is not None and not (isinstance(events, (tuple, list)) and len(events) == 0):
@@ -780,6 +1001,14 @@ max_steps, component_names
         raise ValueError("`min_step` must be smaller than `max_step`.")
     chunk_steps = validate_int(chunk_steps, "chunk_steps", 1)
 
+    args_type = typeof(args)
+    fun_t, jac_t, project_t = function_types(args_type)
+    _compile_for(fun, fun_t, "fun", "fun(t, y, yp, args, out) -> None", args_type)
+    if jac is not None:
+        _compile_for(jac, jac_t, "jac", "jac(t, y, yp, cj, args, J) -> None", args_type)
+    if project is not None:
+        _compile_for(project, project_t, "project", "project(t, y, yp, args) -> None",
+                     args_type)
     F0 = np.zeros(n)
     fun(t0, y, yp, args, F0)
     bad = np.flatnonzero(~np.isfinite(F0))
@@ -815,7 +1044,7 @@ max_steps, component_names
     st[I_USE_TEVAL] = t_eval is not None
     JT = np.zeros((n, n))
     piv = np.zeros(n, dtype=np.int32)
-    atol_arr = np.full(n, atol) if np.ndim(atol) == 0 else np.asarray(atol, dtype=float)
+    atol_arr = np.full(n, atol) if np.ndim(atol) == 0 else np.array(atol, dtype=float)
 
     ts, ys, yps, cs = [], [], [], []
     stop_at = None      # (chunk index, row) of the point whose callback said "stop"
@@ -837,7 +1066,7 @@ max_steps, component_names
         if callback is not None and _is_stop(callback(*first)):
             stop_at = (0, 0)
 
-    t_eval_arr = np.zeros(0) if t_eval is None else t_eval
+    t_eval_arr = np.zeros(0) if t_eval is None else np.array(t_eval, dtype=float)
     cap = min(chunk_steps, max_steps if t_eval is None else max(t_eval.size, 1))
     out_t = np.empty(cap)
     out_y = np.empty((cap, n))
@@ -847,10 +1076,11 @@ max_steps, component_names
     jac = _noop_jac if jac is None else jac
     project = _noop_project if project is None else project
 
+    driver = _driver(args_type)
     while stop_at is None:
-        m = _advance(fun, jac, project, args, use_jac, use_project, fs, st, D, y, yp, JT,
-                     piv, atol_arr, es, i2, gamma, alpha, error_const, NUMPY_POWER_LOOP,
-                     t_eval_arr, out_t, out_y, out_yp, out_c)
+        m = driver(fun, jac, project, args, use_jac, use_project, fs, st, D, y, yp, JT,
+                     piv, atol_arr, es, i2, gamma, alpha, error_const, t_eval_arr,
+                     out_t, out_y, out_yp, out_c)
         if m:
             ts.append(out_t[:m].copy())
             ys.append(out_y[:m].copy())
