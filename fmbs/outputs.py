@@ -143,24 +143,59 @@ class OutputRecorder:
         self._body_out = np.zeros((system.n_bodies, 13))
         self._joint_out = np.zeros((len(self.joints), 8))
         self._energy = np.zeros(3)
-        self._force_channels = []
-        for fam, ch in zip(system.families, system._ch):
-            for e, name in enumerate(fam.names):
-                k = 0
-                for suffix, _, comps in fam.channels:
-                    n = max(1, len(comps))
-                    self._force_channels.append((f"force/{name}/{suffix}", ch, e, k, n,
-                                                 not comps))
-                    k += n
         self._spin = {int(b): (int(k), i) for i, (b, k) in
                       enumerate(zip(system.spin_body, system.spin_axis))}
         for b, (k, i) in self._spin.items():
             self.specs.append(ChannelSpec(f"body/{system.body_names[b]}/spin_angle", "rad", (),
                                           f"rotation about body axis {'xyz'[k]} relative to "
                                           f"the carrier frame"))
+        self._drv_rows = np.array([row for _, _, row in self.drivers], dtype=np.int64)
+        self._rows = []
+        self._layout()
 
-    def evaluate(self, t, q, v, lam):
-        """All channels at (t, q, v, λ) as a dict name → value (fresh arrays)."""
+    def _layout(self):
+        """Column of every channel in the flat row written by ``record`` (spec order)."""
+        s = self.system
+        cols = {}
+        for b, name in enumerate(s.body_names):
+            o = 13 * b
+            cols[f"body/{name}/position"] = np.arange(o, o + 3)
+            cols[f"body/{name}/velocity"] = np.arange(o + 3, o + 6)
+            cols[f"body/{name}/angular_velocity"] = np.arange(o + 6, o + 9)
+            cols[f"body/{name}/quaternion"] = np.arange(o + 9, o + 13)
+        o = 13 * s.n_bodies
+        for k, (name, has_angle, has_distance) in enumerate(self._joint_channels):
+            cols[f"joint/{name}/force"] = np.arange(o + 8 * k, o + 8 * k + 3)
+            cols[f"joint/{name}/torque"] = np.arange(o + 8 * k + 3, o + 8 * k + 6)
+            if has_angle:
+                cols[f"joint/{name}/angle"] = o + 8 * k + 6
+            if has_distance:
+                cols[f"joint/{name}/distance"] = o + 8 * k + 7
+        o += 8 * len(self._joint_channels)
+        for k, (name, _, _) in enumerate(self.drivers):
+            cols[f"driver/{name}/reaction"] = o + k
+        o += len(self.drivers)
+        for fam, ch in zip(s.families, s._ch):
+            for e, name in enumerate(fam.names):
+                k = 0
+                for suffix, _, comps in fam.channels:
+                    n = max(1, len(comps))
+                    first = o + e * fam.n_channels + k
+                    cols[f"force/{name}/{suffix}"] = (first if not comps
+                                                      else np.arange(first, first + n))
+                    k += n
+            o += ch.size
+        for b, (k, i) in self._spin.items():
+            cols[f"body/{s.body_names[b]}/spin_angle"] = o + i
+        o += len(self._spin)
+        cols["system/energy"] = np.arange(o, o + 3)
+        cols["system/constraint_residual"] = o + 3
+        self._width = o + 4
+        self._cols = [(spec.name, cols[spec.name]) for spec in self.specs]
+        self._angle_names = [f"joint/{name}/angle" for name, a, _ in self._joint_channels if a]
+
+    def record(self, t, q, v, lam):
+        """Evaluate all channels at (t, q, v, λ) and keep them as one flat row."""
         s = self.system
         lam_full = s._lam_full(lam)
         if self._compiled_args is not None:
@@ -175,36 +210,36 @@ class OutputRecorder:
                              s.marker_body, s._mP, s._mA, s._G, lam_full, self._j_start,
                              self._j_stop, self._j_mi, self._j_mj, s.mass, s.J, s.gravity,
                              self._body_out, self._joint_out, self._energy)
-        out = {}
-        bo = self._body_out
-        for b, name in enumerate(s.body_names):
-            out[f"body/{name}/position"] = bo[b, 0:3].copy()
-            out[f"body/{name}/velocity"] = bo[b, 3:6].copy()
-            out[f"body/{name}/angular_velocity"] = bo[b, 6:9].copy()
-            out[f"body/{name}/quaternion"] = bo[b, 9:13].copy()
-        jo = self._joint_out
-        for k, (name, has_angle, has_distance) in enumerate(self._joint_channels):
-            out[f"joint/{name}/force"] = jo[k, 0:3].copy()
-            out[f"joint/{name}/torque"] = jo[k, 3:6].copy()
-            if has_angle:
-                raw = jo[k, 6]
-                prev = self._angles.get(name)
-                if prev is not None:
-                    raw += 2 * np.pi * np.round((prev - raw) / (2 * np.pi))
-                self._angles[name] = raw
-                out[f"joint/{name}/angle"] = raw
-            if has_distance:
-                out[f"joint/{name}/distance"] = jo[k, 7]
-        for name, d, row in self.drivers:
-            out[f"driver/{name}/reaction"] = -lam_full[row]
-        for name, ch, e, k, n, scalar in self._force_channels:
-            out[name] = ch[e, k] if scalar else ch[e, k:k + n].copy()
-        for b, (k, i) in self._spin.items():
-            out[f"body/{s.body_names[b]}/spin_angle"] = q[7 * s.n_bodies + i]
-        out["system/energy"] = self._energy.copy()
         phi = s._phi[s.keep_rows]
-        out["system/constraint_residual"] = np.abs(phi).max() if phi.size else 0.0
+        parts = [self._body_out.ravel(), self._joint_out.ravel(), -lam_full[self._drv_rows]]
+        parts += [ch.ravel() for ch in s._ch]
+        parts += [q[7 * s.n_bodies:], self._energy,
+                  [np.abs(phi).max() if phi.size else 0.0]]
+        self._rows.append(np.concatenate(parts))
+
+    def flush(self):
+        """The recorded rows as a dict name → (n,) or (n, k) array, in the order of
+        ``specs``; joint angles are unwrapped continuously across flushes."""
+        block = np.array(self._rows).reshape(len(self._rows), self._width)
+        self._rows = []
+        out = {name: block[:, c] for name, c in self._cols}
+        for name in self._angle_names:
+            a = out[name]
+            prev = self._angles.get(name)
+            if prev is not None:
+                a = np.unwrap(np.concatenate([[prev], a]))[1:]
+            else:
+                a = np.unwrap(a)
+            if a.size:
+                self._angles[name] = a[-1]
+            out[name] = a
         return out
+
+    def evaluate(self, t, q, v, lam):
+        """All channels at one point (t, q, v, λ) as a dict name → value."""
+        self.record(t, q, v, lam)
+        return {k: (v[0] if v.ndim == 1 else v[0].copy()) for k, v in self.flush().items()}
 
     def reset(self):
         self._angles = {}
+        self._rows = []

@@ -11,9 +11,11 @@ import time
 import numpy as np
 
 from .formulations import MultibodyDAE
-from .integrate import Event, solve_dae
+from .integrate import Event, solve_dae, solve_dae_jit
 from .outputs import OutputRecorder
 from .results import Results, ResultsWriter
+
+FLUSH_ROWS = 256  # output points evaluated per block (HDF5 append and channel assembly)
 
 
 class SimulationError(RuntimeError):
@@ -67,7 +69,8 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
     if out is not None:
         writer = ResultsWriter(out, nq=system.nq, nv=system.nv, nlam=system.n_constraints,
                                coordinate_names=names, channel_specs=recorder.specs, info=info)
-    rows = {"t": [], "q": [], "v": [], "lam": [], "ch": {s.name: [] for s in recorder.specs}}
+    blocks = {"t": [], "q": [], "v": [], "lam": [], "ch": []}
+    pending = {"t": [], "q": [], "v": [], "lam": []}
     bar = None
     if progress:
         from tqdm import tqdm
@@ -77,18 +80,31 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
                    "{n:.4g}/{total:.4g} s [{elapsed}<{remaining}]")
     state = {"t_bar": t0}
 
+    def flush():
+        """Move the recorded points to the HDF5 file (streaming) or to the in-memory blocks."""
+        if not pending["t"]:
+            return
+        arrays = {k: np.array(pending[k]) for k in pending}
+        arrays["lam"] = arrays["lam"].reshape(len(pending["t"]), -1)
+        ch = recorder.flush()
+        if writer is not None:
+            writer.append_block(arrays["t"], arrays["q"], arrays["v"], arrays["lam"], ch)
+        else:
+            for k in pending:
+                blocks[k].append(arrays[k])
+            blocks["ch"].append(ch)
+        for k in pending:
+            pending[k] = []
+
     def store(t, y, yp):
         q, v, lam = dae.unpack(y)
-        ch = recorder.evaluate(t, q, v, lam)
-        if writer is not None:
-            writer.append(t, q, v, lam, ch)
-        else:
-            rows["t"].append(t)
-            rows["q"].append(q.copy())
-            rows["v"].append(v.copy())
-            rows["lam"].append(lam.copy())
-            for k, val in ch.items():
-                rows["ch"][k].append(val)
+        recorder.record(t, q, v, lam)
+        pending["t"].append(t)
+        pending["q"].append(q.copy())
+        pending["v"].append(v.copy())
+        pending["lam"].append(lam.copy())
+        if len(pending["t"]) >= FLUSH_ROWS:
+            flush()
         if bar is not None:
             bar.update(t - state["t_bar"])
             state["t_bar"] = t
@@ -109,13 +125,28 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
     if t_eval is not None:  # solve_dae stores t0 itself only when t_eval is None
         store(t0, y0, yp0)
         t_eval = t_eval[1:]
-    sol = solve_dae(dae.residual, (t0, t_end), y0, yp0, t_eval=t_eval, callback=store,
-                    events=dae_events,
-                    rtol=rtol, atol=dae.absolute_tolerances(atol, y0),
-                    error_scale=dae.error_scale(),
-                    index2=dae.index2_mask(), max_step=max_step, first_step=first_step,
-                    component_names=dae.component_names(), jac=dae.jacobian,
-                    project=dae.project if formulation == "index1" else None)
+    options = dict(rtol=rtol, atol=dae.absolute_tolerances(atol, y0),
+                   error_scale=dae.error_scale(), index2=dae.index2_mask(), max_step=max_step,
+                   first_step=first_step, component_names=dae.component_names(),
+                   t_eval=t_eval, callback=store)
+    compiled = dae.compiled and not dae_events
+    if compiled:
+        # the whole run in machine code: residual, Jacobian and projection are the fused
+        # kernels of compiled.py, the BDF is integrate/bdf_jit.py (same steps as BDF)
+        from . import compiled as kernels
+
+        sol = solve_dae_jit(kernels.residual_jit, (t0, t_end), y0, yp0, args=dae.args,
+                            jac=kernels.jacobian_jit,
+                            project=kernels.project_jit if formulation == "index1" else None,
+                            **options)
+        dae.n_jacobians = sol.stats["njev"]
+        dae.nfev_jacobian = sol.stats["njev"] * (2 + 13 * len(dae.colours))
+        if formulation == "index1":
+            dae.n_projections = sol.stats["n_steps"]
+    else:
+        sol = solve_dae(dae.residual, (t0, t_end), y0, yp0, events=dae_events,
+                        jac=dae.jacobian,
+                        project=dae.project if formulation == "index1" else None, **options)
     wall = time.perf_counter() - wall
     if bar is not None:
         bar.close()
@@ -123,18 +154,21 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
     stats["wall_s"] = wall
     stats["n_projections"] = dae.n_projections
     stats["nfev_jacobian"] = dae.nfev_jacobian
+    stats["compiled"] = compiled
     info.update(status="finished" if sol.success else "failed", message=sol.message,
                 stats=stats, events=[np.asarray(te).tolist() for te in sol.t_events])
+    flush()
     if writer is not None:
         writer.close(info)
         results = Results.load(out)
     else:
-        channels = {s.name: (s, np.array(rows["ch"][s.name], dtype=float))
-                    for s in recorder.specs}
-        results = Results.from_arrays(np.array(rows["t"]), np.array(rows["q"]),
-                                      np.array(rows["v"]),
-                                      np.array(rows["lam"]).reshape(len(rows["t"]), -1),
-                                      channels, info, coordinate_names=names)
+        channels = {spec.name: (spec, np.concatenate([c[spec.name] for c in blocks["ch"]]))
+                    for spec in recorder.specs}
+        results = Results.from_arrays(np.concatenate(blocks["t"]),
+                                      np.concatenate(blocks["q"]),
+                                      np.concatenate(blocks["v"]),
+                                      np.concatenate(blocks["lam"]), channels, info,
+                                      coordinate_names=names)
     if not sol.success and raise_on_failure:
         raise SimulationError(f"simulation of '{system.name}' failed: {sol.message}", results)
     return results
