@@ -210,3 +210,27 @@ def test_bushing_tabulated_characteristic():
     with pytest.raises(ValueError, match=r"bushing 'b2': `tables` keys must be among"):
         model.add_bushing("b2", model.ground.add_marker("k"), body.add_marker("l"),
                           stiffness=np.zeros(6), damping=np.zeros(6), tables={"w": table})
+
+
+@pytest.mark.parametrize("formulation", ["ggl", "index1"])
+def test_free_tumbling_body(formulation):
+    """A free asymmetric body under gravity: the CoM follows the parabola exactly (BDF is exact
+    for quadratics) and the world-frame angular momentum R J ω stays constant (Euler's
+    equations, torque-free about the CoM)."""
+    m = fmbs.Model("free", gravity=(0, 0, -G))
+    J = np.diag([1.0, 2.0, 2.5])
+    m.add_body("ball", mass=1.0, inertia=J, free=True, velocity=(1, 0, 0),
+               angular_velocity=(0.3, 5.0, 0.1))
+    res = simulate(m.finalize(), 1.0, formulation=formulation, rtol=1e-9, atol=1e-9)
+    assert res.lam.shape[1] == 0
+    p = res.channel("body/ball/position")
+    np.testing.assert_allclose(p[:, 0], res.t, atol=1e-8)
+    np.testing.assert_allclose(p[:, 2], -0.5 * G * res.t**2, atol=1e-7)
+    H = []
+    for e, w_W in zip(res.channel("body/ball/quaternion"),
+                      res.channel("body/ball/angular_velocity")):
+        R = fmbs.rotations.rotation_matrix(e)
+        H.append(R @ J @ R.T @ w_W)
+    H = np.array(H)
+    np.testing.assert_allclose(H, np.broadcast_to(H[0], H.shape),
+                               atol=1e-6 * np.linalg.norm(H[0]))
