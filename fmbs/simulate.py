@@ -138,7 +138,7 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
         sol = solve_dae_jit(kernels.residual_jit, (t0, t_end), y0, yp0, args=dae.args,
                             jac=kernels.jacobian_jit,
                             project=kernels.project_jit if formulation == "index1" else None,
-                            **options)
+                            chunk_steps=200 if progress else 2000, **options)
         dae.n_jacobians = sol.stats["njev"]
         dae.nfev_jacobian = sol.stats["njev"] * (2 + 13 * len(dae.colours))
         if formulation == "index1":
