@@ -11,19 +11,12 @@ Euler parameters, TrapezoidalIndex2, 1000 / 2000 / 4000 steps on [0, 2] s):
   1e-3 m of the converged reference (64000 steps, Richardson-extrapolated with 32000).
 """
 
-import importlib
-import pathlib
-import sys
-
 import numpy as np
 import pytest
 
 pytest.importorskip("exudyn")
 
-_ROOT = str(pathlib.Path(__file__).resolve().parents[2])
-if _ROOT not in sys.path:
-    sys.path.insert(0, _ROOT)
-chain = importlib.import_module("benchmarks.chain_exudyn")
+from benchmarks import chain_exudyn as chain  # noqa: E402  (after the importorskip)
 
 # converged P_10(2 s): 64000 and 32000 steps, Richardson-extrapolated (their difference 2.1e-6 m)
 REFERENCE_TIP = np.array([-1.951301032, -2.990168237, 0.301279916])
