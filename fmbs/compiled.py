@@ -8,6 +8,7 @@ it replaces a dozen kernel dispatches; passed to the compiled integrator
 (forces/user.py) use the Python path of formulations.py, which calls the same kernels one by one.
 """
 
+import numba
 import numpy as np
 from numba import njit
 
@@ -16,6 +17,7 @@ from .forces.bilinear_damper import _bilinear_damper_jit
 from .forces.bump_stop import _bump_stop_jit
 from .forces.bushing import _bushing_jit
 from .forces.spring_damper import _spring_damper_jit
+from .forces.user import NO_FORCE, _user_jit
 from .formulations import _assemble
 from .joints.primitives import evaluate_rows, marker_states
 from .rotations import quaternion_from_rotation_vector, quaternion_multiply, quaternion_rate_matrix
@@ -23,6 +25,18 @@ from .system import body_kinematics, inertial_forces, kinematic_rates
 from .timefn import _eval_table
 
 I64 = np.int64
+
+
+def entry_point(dispatcher, *example_args):
+    """The compiled entry point of ``dispatcher`` for the types of ``example_args``.
+
+    Calling it skips numba's per-call typing of the arguments; for ``args`` (dozens of arrays
+    and a tuple of first-class functions, which numba types in Python) that saves ~1 ms per
+    call from Python.
+    """
+    sig = tuple(numba.typeof(a) for a in example_args)
+    dispatcher.compile(sig)
+    return dispatcher.overloads[sig].entry_point
 
 
 def _empty(*shape, dtype=float):
@@ -58,12 +72,16 @@ def family_arrays(system):
     a = _family(system, "applied")
     applied = ((a.mk, a.fidx, a.follower) if a else
                (_empty(0, dtype=I64), _empty(0, 6, dtype=I64), _empty(0, dtype=np.bool_)))
+    u = _family(system, "user")
+    user = (u.kernel_arrays() if u else
+            ((NO_FORCE,), _empty(0, dtype=I64), _empty(0, dtype=I64), _empty(0, dtype=I64),
+             _empty(0, 1), _empty(0, dtype=I64), _empty(1, dtype=I64)))
     channels = []
     for name, n in (("spring_damper", 3), ("bushing", 12), ("bump_stop", 3),
-                    ("bilinear_damper", 3), ("applied", 6)):
+                    ("bilinear_damper", 3), ("applied", 6), ("user", 12)):
         fam = _family(system, name)
         channels.append(system._ch[system.families.index(fam)] if fam else _empty(0, n))
-    return (spring, bushing, stop, damper, applied), tuple(channels)
+    return (spring, bushing, stop, damper, applied, user), tuple(channels)
 
 
 def build_args(dae):
@@ -90,7 +108,7 @@ def build_args(dae):
                        L.sl_v.start, L.sl_a.start, L.sl_lam.start, L.sl_mu.start,
                        L.sl_mue.start, L.n], dtype=I64)
     jac = (colour_ptr, colour_bodies, rows_ptr, rows_idx, s.mass_matrix(), inv_m,
-           np.array([dae.project_tol]))
+           np.array([dae.project_tol]), np.array([1 if dae._lambda_forces else 0], dtype=I64))
     return (model, fams, chans, scratch, layout, jac)
 
 
@@ -101,8 +119,8 @@ def evaluate_system(t, q, v, lam_full, args):
     (mass, J, gravity, mb, ms, mR, kind, mi, mj, ai, bj, drv, keep, tb, tc, tfp, th, w_mask,
      spin_body, spin_axis) = model
     (r, R, vel, w, wc, P, A, S, V, W, phi, G, phit, gamma, fvals, f, _, _, _) = scratch
-    spring, bushing, stop, damper, applied = fams
-    ch_s, ch_b, ch_st, ch_d, ch_a = chans
+    spring, bushing, stop, damper, applied, user = fams
+    ch_s, ch_b, ch_st, ch_d, ch_a, ch_u = chans
     body_kinematics(q, v, w_mask, r, R, vel, w, wc)
     marker_states(mb, ms, mR, r, R, vel, wc, P, A, S, V, W)
     if fvals.shape[0] > 0:
@@ -116,6 +134,7 @@ def evaluate_system(t, q, v, lam_full, args):
     _bump_stop_jit(*stop, mb, P, A, V, W, r, R, f, ch_st)
     _bilinear_damper_jit(*damper, mb, P, V, r, R, f, ch_d)
     _applied_jit(*applied, fvals, mb, P, A, r, R, f, ch_a)
+    _user_jit(*user, t, lam_full, mb, P, A, V, W, r, R, f, ch_u)
 
 
 @njit(cache=True)
@@ -154,7 +173,7 @@ def jacobian_jit(t, y, yp, cj, args, Jout):
     r0 = scratch[16]
     r1 = scratch[17]
     yy = scratch[18]
-    colour_ptr, colour_bodies, rows_ptr, rows_idx, Mfull, inv_m, _ = jac
+    colour_ptr, colour_bodies, rows_ptr, rows_idx, Mfull, inv_m, _, lambda_forces = jac
     ggl, with_acc, o_v, o_a, o_lam, o_mu, o_mue = (layout[0], layout[1], layout[2], layout[3],
                                                     layout[4], layout[5], layout[6])
     nb = mass.size
@@ -207,6 +226,19 @@ def jacobian_jit(t, y, yp, cj, args, Jout):
                         Jout[o_lam + rr, o_a + c2] = g
                     else:
                         Jout[o_lam + rr, o_v + c2] += cj * g
+    if lambda_forces[0] == 1:
+        # forces that depend on reactions (user forces with a joint): difference the
+        # multiplier columns of the dynamic rows too (their G^T part is exact above)
+        residual_jit(t, y, yp, args, r0)
+        for k in range(m):
+            yy[:] = y
+            col = o_lam + k
+            yy[col] += eps * max(1.0, abs(y[col]))
+            h = yy[col] - y[col]
+            residual_jit(t, yy, yp, args, r1)
+            for row in range(dyn, dyn + nv):
+                Jout[row, col] = (r1[row] - r0[row]) / h
+        residual_jit(t, y, yp, args, r1)
     if ggl == 1:
         for b in range(nb):
             Lb = quaternion_rate_matrix(y[7 * b + 3:7 * b + 7])

@@ -32,16 +32,10 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .assembly import apply_increment
 from .rotations import quaternion_rate_matrix
 
 FORMULATIONS = ("ggl", "index1")
 
-
-def _compiled():
-    from . import compiled
-
-    return compiled
 PROJECTION_MAX_ITER = 3
 
 
@@ -175,18 +169,19 @@ class MultibodyDAE:
         self.accelerations = accelerations
         self.multipliers = multipliers
         self.project_tol = project_tol
-        self._lam_full = np.zeros(system.n_rows_full)
         self._setup_jacobian_structure()
-        # the fused compiled kernels (compiled.py) serve every system without user forces
-        self.compiled = not any(fam.family == "user" for fam in system.families)
-        self.args = None
-        if self.compiled:
-            from .compiled import build_args
-
-            self.args = build_args(self)
         self.n_jacobians = 0
         self.nfev_jacobian = 0  # residual evaluations spent in jacobian()
         self.n_projections = 0
+        from . import compiled
+
+        self.args = compiled.build_args(self)  # the fused kernels evaluate everything
+        y0 = np.zeros(self.L.n)
+        J0 = np.zeros((self.L.n, self.L.n))
+        self._residual = compiled.entry_point(compiled.residual_jit, 0.0, y0, y0, self.args, y0)
+        self._jacobian = compiled.entry_point(compiled.jacobian_jit, 0.0, y0, y0, 1.0,
+                                              self.args, J0)
+        self._project = compiled.entry_point(compiled.project_jit, 0.0, y0, y0, self.args)
 
     # -------------------------------------------------------------- integrator data
     def error_scale(self):
@@ -260,34 +255,9 @@ class MultibodyDAE:
 
     # -------------------------------------------------------------- residual
     def residual(self, t, y, yp):
-        if self.compiled:
-            out = np.empty(self.L.n)
-            _compiled().residual_jit(t, y, yp, self.args, out)
-            return out
-        return self._residual_python(t, y, yp)
-
-    def _residual_python(self, t, y, yp):
-        sys_ = self.system
-        L = self.L
-        q = y[L.sl_q]
-        v = y[L.sl_v]
-        lam = y[L.sl_lam]
-        sys_._kinematics(q, v)
-        sys_._constraints_full(t)
-        if sys_.families:
-            lam_full = self._lam_full
-            lam_full[sys_.keep_rows] = lam
-        else:
-            lam_full = self._lam_full
-        f = sys_._forces_kinematics_done(t, lam_full)
-        out = np.empty(L.n)
-        a = y[L.sl_a] if self.accelerations else yp[L.sl_v]
-        ggl = self.formulation == "ggl"
-        _assemble(ggl, q, v, a, lam, y[L.sl_mu], y[L.sl_mue], yp[L.sl_q], yp[L.sl_v],
-                  self.accelerations, sys_.keep_rows, sys_._phi, sys_._G, sys_._phit,
-                  sys_._gamma, f, sys_.mass, sys_.J, sys_.w_mask, sys_.spin_body,
-                  sys_.spin_axis, out, L.sl_v.start, L.sl_a.start, L.sl_lam.start,
-                  L.sl_mu.start, L.sl_mue.start)
+        """F(t, y, y′) (compiled.residual_jit)."""
+        out = np.empty(self.L.n)
+        self._residual(float(t), y, yp, self.args, out)
         return out
 
     # -------------------------------------------------------------- Jacobian
@@ -340,115 +310,24 @@ class MultibodyDAE:
                                   for fam in sys_.families)
 
     def jacobian(self, t, y, yp, cj):
-        """Iteration matrix dF/dy + cj dF/dy′: coloured finite differences over the body
-        coordinates (q, v), exact columns for the multipliers, accelerations and y′."""
-        if self.compiled:
-            J = np.empty((self.L.n, self.L.n))
-            _compiled().jacobian_jit(t, y, yp, cj, self.args, J)
-            self.n_jacobians += 1
-            self.nfev_jacobian += 2 + 13 * len(self.colours)
-            return J
-        sys_ = self.system
-        L = self.L
-        n = L.n
-        J = np.zeros((n, n))
-        r0 = self.residual(t, y, yp)
-        eps = np.sqrt(np.finfo(float).eps)
-        for colour in self.colours:
-            for k in range(13):
-                yy = y.copy()
-                hs = []
-                for b in colour:
-                    col = 7 * b + k if k < 7 else L.sl_v.start + 6 * b + (k - 7)
-                    h = eps * max(1.0, abs(y[col]))
-                    yy[col] += h
-                    hs.append((col, h, b))
-                dr = self.residual(t, yy, yp) - r0
-                for col, h, b in hs:
-                    rows = self._rows_of[b]
-                    J[rows, col] = dr[rows] / h
-        # y′ columns: q rows (identity), v rows (M, or identity with accelerations)
-        idx = np.arange(L.nq)
-        J[idx, idx] += cj
-        Mfull = sys_.mass_matrix()
-        v0 = L.sl_v.start
-        if self.accelerations:
-            idv = np.arange(v0, v0 + L.nv)
-            J[idv, idv] += cj
-            a0 = L.sl_a.start
-            J[v0:v0 + L.nv, a0:a0 + L.nv] = -np.eye(L.nv)
-            J[a0:a0 + L.nv, a0:a0 + L.nv] = Mfull
-            dyn = a0
-        else:
-            J[v0:v0 + L.nv, v0:v0 + L.nv] += cj * Mfull
-            dyn = v0
-        sys_._kinematics(y[L.sl_q], y[L.sl_v])
-        sys_._constraints_full(t)
-        G = sys_._G[sys_.keep_rows]
-        l0 = L.sl_lam.start
-        if L.m:
-            J[dyn:dyn + L.nv, l0:l0 + L.m] = G.T
-            if self.formulation == "index1":
-                if self.accelerations:
-                    J[l0:l0 + L.m, L.sl_a.start:L.sl_a.start + L.nv] = G
-                else:
-                    J[l0:l0 + L.m, v0:v0 + L.nv] += cj * G
-        if self.formulation == "ggl":
-            q = y[L.sl_q]
-            m0 = L.sl_mu.start
-            HGt = np.zeros((L.nq, L.m))  # the rows of spin angles stay zero
-            for b in range(L.nb):
-                HGt[7 * b:7 * b + 3] = G.T[6 * b:6 * b + 3]
-                Lb = quaternion_rate_matrix(q[7 * b + 3:7 * b + 7])
-                HGt[7 * b + 3:7 * b + 7] = 0.5 * Lb @ G.T[6 * b + 3:6 * b + 6]
-                J[7 * b + 3:7 * b + 7, L.sl_mue.start + b] = -q[7 * b + 3:7 * b + 7]
-            J[:L.nq, m0:m0 + L.m] = HGt
-        if self._lambda_forces and L.m:
-            # forces that depend on reactions: difference the multiplier columns too
-            for k in range(L.m):
-                yy = y.copy()
-                h = eps * max(1.0, abs(y[l0 + k]))
-                yy[l0 + k] += h
-                J[:, l0 + k] = (self.residual(t, yy, yp) - r0) / h
-                if self.formulation == "index1" and not self.accelerations:
-                    pass  # the λ rows do not depend on λ
+        """Iteration matrix dF/dy + cj dF/dy′ (compiled.jacobian_jit): coloured finite
+        differences over the body coordinates (q, v), exact columns for the multipliers,
+        accelerations and y′ (differenced too for reaction-dependent forces)."""
+        J = np.empty((self.L.n, self.L.n))
+        self._jacobian(float(t), y, yp, float(cj), self.args, J)
         self.n_jacobians += 1
-        self.nfev_jacobian += 1 + 13 * len(self.colours) + (L.m if self._lambda_forces else 0)
+        self.nfev_jacobian += self.residuals_per_jacobian()
         return J
+
+    def residuals_per_jacobian(self):
+        return 2 + 13 * len(self.colours) + (self.L.m + 2 if self._lambda_forces else 0)
 
     # -------------------------------------------------------------- projection (index-1)
     def project(self, t, y, yp):
-        """Project q onto Φ = 0, |e| = 1 and v onto G v + Φ_t = 0 (index-1 drift removal)."""
-        if self.compiled:
-            y = y.copy()
-            yp = yp.copy()
-            _compiled().project_jit(t, y, yp, self.args)
-            self.n_projections += 1
-            return y, yp
-        sys_ = self.system
-        L = self.L
-        y = y.copy()
-        yp = yp.copy()
-        q = y[L.sl_q].copy()
-        v = y[L.sl_v].copy()
-        e = q[:7 * L.nb].reshape(-1, 7)[:, 3:]
-        e /= np.linalg.norm(e, axis=1)[:, None]
-        if L.m:
-            for _ in range(PROJECTION_MAX_ITER):
-                phi, G, _, _ = sys_.constraint_terms(t, q, v)
-                if np.abs(phi).max() <= self.project_tol:
-                    break
-                dx = -G.T @ np.linalg.solve(G @ G.T, phi)
-                q = apply_increment(q, dx)
-            phi, G, phit, _ = sys_.constraint_terms(t, q, v)
-            mi = np.empty(sys_.nv)
-            for b in range(sys_.n_bodies):
-                mi[6 * b:6 * b + 3] = 1.0 / sys_.mass[b]
-                mi[6 * b + 3:6 * b + 6] = 1.0 / np.diag(sys_.J[b])
-            res = G @ v + phit
-            v = v - mi * (G.T @ np.linalg.solve((G * mi) @ G.T, res))
-        y[L.sl_q] = q
-        y[L.sl_v] = v
-        yp[L.sl_q] = sys_.kinematic_rates(q, v)
+        """Project q onto Φ = 0, |e| = 1 and v onto G v + Φ_t = 0 (index-1 drift removal;
+        compiled.project_jit)."""
+        y = np.array(y, dtype=float)
+        yp = np.array(yp, dtype=float)
+        self._project(float(t), y, yp, self.args)
         self.n_projections += 1
         return y, yp

@@ -125,12 +125,14 @@ class OutputRecorder:
                                    "max |Φ| over the position constraints")]
         self._angles = {}
         self._compiled_args = None
-        if not any(fam.family == "user" for fam in system.families):
-            from .compiled import build_args
+        if system.q0 is not None:
+            from . import compiled
             from .formulations import MultibodyDAE
 
-            if system.q0 is not None:
-                self._compiled_args = build_args(MultibodyDAE(system, "index1"))
+            self._compiled_args = compiled.build_args(MultibodyDAE(system, "index1"))
+            self._evaluate_system = compiled.entry_point(
+                compiled.evaluate_system, 0.0, system.q0, system.v0,
+                np.zeros(system.n_rows_full), self._compiled_args)
         self._j_start = np.array([rows[0] for _, _, rows in self.joints], dtype=np.int64)
         self._j_stop = np.array([rows[-1] + 1 for _, _, rows in self.joints], dtype=np.int64)
         self._j_mi = np.array([system.row_mi[rows[0]] for _, _, rows in self.joints],
@@ -199,9 +201,7 @@ class OutputRecorder:
         s = self.system
         lam_full = s._lam_full(lam)
         if self._compiled_args is not None:
-            from .compiled import evaluate_system
-
-            evaluate_system(t, q, v, lam_full, self._compiled_args)
+            self._evaluate_system(float(t), q, v, lam_full, self._compiled_args)
         else:
             s._kinematics(q, v)
             s._constraints_full(t)

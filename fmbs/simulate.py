@@ -129,7 +129,7 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
                    error_scale=dae.error_scale(), index2=dae.index2_mask(), max_step=max_step,
                    first_step=first_step, component_names=dae.component_names(),
                    t_eval=t_eval, callback=store)
-    compiled = dae.compiled and not dae_events
+    compiled = not dae_events
     if compiled:
         # the whole run in machine code: residual, Jacobian and projection are the fused
         # kernels of compiled.py, the BDF is integrate/bdf_jit.py (same steps as BDF)
@@ -140,7 +140,7 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
                             project=kernels.project_jit if formulation == "index1" else None,
                             chunk_steps=200 if progress else 2000, **options)
         dae.n_jacobians = sol.stats["njev"]
-        dae.nfev_jacobian = sol.stats["njev"] * (2 + 13 * len(dae.colours))
+        dae.nfev_jacobian = sol.stats["njev"] * dae.residuals_per_jacobian()
         if formulation == "index1":
             dae.n_projections = sol.stats["n_steps"]
     else:

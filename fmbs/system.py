@@ -399,13 +399,12 @@ def build_system(model, *, assemble=True, keep=(), tol=1e-10):
         s, e = joint_row_ranges[jname]
         return list(range(s, e))
 
-    # force families (user forces: one family per function)
+    # force families: all elements of a family in one kernel
     groups = {}
     for el in model.forces.values():
-        key = (el.family, id(el.params["function"])) if el.family == "user" else (el.family,)
-        groups.setdefault(key, []).append(el)
-    families = [FAMILIES[key[0]](els, marker_id, register, joint_rows)
-                for key, els in groups.items()]
+        groups.setdefault(el.family, []).append(el)
+    families = [FAMILIES[name](els, marker_id, register, joint_rows)
+                for name, els in groups.items()]
 
     rows = (np.array(kind, dtype=np.int64), np.array(mi, dtype=np.int64),
             np.array(mj, dtype=np.int64), np.array(ai, dtype=np.int64),

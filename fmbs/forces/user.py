@@ -1,39 +1,69 @@
 """User force hook: a numba-compiled function of the relative frame coordinates.
 
-``function(t, x, xd, lam, params) -> w`` receives the bushing-style relative coordinates of
+``function(t, x, xd, lam, params, w)`` receives the bushing-style relative coordinates of
 marker j in marker i axes (forces/bushing.py), ``lam`` the multipliers of an optional joint
 (for reaction-dependent forces such as joint friction, seed 002 eq. 2) and a float array of
-parameters; it returns the wrench (force, torque) on body J in marker i axes. Elements sharing
-one function are evaluated in one compiled loop; the function must be ``numba.njit``-compiled
-so that the loop stays in machine code.
+parameters, and writes into ``w`` (6, zeroed before the call) the wrench (force, torque) on body
+J in marker i axes. The function must be ``numba.njit``-compiled; finalize() compiles it once
+more as a C callback of that fixed signature, so all user forces of a system are evaluated from
+a tuple of function pointers inside the one compiled residual (compiled.py), with no Python in
+the loop.
 """
 
+import warnings
+
 import numpy as np
-from numba import njit
+from numba import cfunc, njit, typeof, types
+from numba.core.errors import NumbaExperimentalFeatureWarning
 from numba.extending import is_jitted
 
 from ..vec3 import row3
 from .base import ForceFamily
 from .bushing import apply_wrench_pair, relative_frame_coordinates
 
+# first-class function values are what makes user forces compile into the fused residual;
+# numba flags the feature as experimental on every use, which says nothing to our users
+warnings.filterwarnings("ignore", message="First-class function type feature is experimental",
+                        category=NumbaExperimentalFeatureWarning)
 
-@njit(cache=False)
-def _user_jit(fun, mi, mj, params, lam_rows, lam_offsets, t, lam, mb, P, A, V, W, r, R, f,
-              ch):
+_VEC = types.float64[::1]
+SIGNATURE = types.void(types.float64, _VEC, _VEC, _VEC, _VEC, _VEC)
+_CALLBACKS = {}  # user function → its C callback (compiled once per process)
+
+
+def _no_force(t, x, xd, lam, params, w):
+    pass
+
+
+def c_callback(function):
+    """The C callback of a jitted user function (the first-class function value)."""
+    key = function.py_func
+    if key not in _CALLBACKS:
+        _CALLBACKS[key] = cfunc(SIGNATURE)(key)
+    return _CALLBACKS[key]
+
+
+NO_FORCE = c_callback(njit(_no_force))
+
+
+@njit(cache=True)
+def _user_jit(funs, fun_idx, mi, mj, params, lam_rows, lam_offsets, t, lam, mb, P, A, V, W, r,
+              R, f, ch):
     x = np.empty(6)
     xd = np.empty(6)
+    w = np.empty(6)
     for e in range(mi.size):
         relative_frame_coordinates(mi[e], mj[e], P, A, V, W, x, xd)
         lam_e = np.empty(lam_offsets[e + 1] - lam_offsets[e])
         for k in range(lam_e.size):
-            row = lam_rows[lam_offsets[e] + k]
-            lam_e[k] = lam[row] if row >= 0 else 0.0
-        w = fun(t, x, xd, lam_e, params[e])
-        Wr = -np.asarray(w, dtype=np.float64)  # wrench on body I
+            lam_e[k] = lam[lam_rows[lam_offsets[e] + k]]
+        w[:] = 0.0
+        funs[fun_idx[e]](t, x, xd, lam_e, params[e], w)
+        Wr = -w  # wrench on body I
         apply_wrench_pair(f, mb[mi[e]], mb[mj[e]], Wr, A, mi[e], row3(P, mj[e]), r, R)
         for k in range(6):
             ch[e, k] = x[k]
-            ch[e, 6 + k] = -Wr[k]
+            ch[e, 6 + k] = w[k]
 
 
 class UserForce(ForceFamily):
@@ -51,14 +81,23 @@ class UserForce(ForceFamily):
         if not np.all(np.isfinite(arr)):
             raise ValueError(f"user force '{name}': `params` must be finite numbers.")
         p["params"] = arr
+        try:
+            c_callback(p["function"])
+        except Exception as exc:
+            raise TypeError(f"user force '{name}': `function` must have the form "
+                            f"f(t, x, xd, lam, params, w) -> None for float64 arrays (see "
+                            f"fmbs.forces.user): {exc}") from exc
 
     def pack(self, marker_id, register_time_function, joint_rows):
         self.mi = self.marker_ids(marker_id, 0)
         self.mj = self.marker_ids(marker_id, 1)
-        funs = {id(e.params["function"]) for e in self.elements}
-        if len(funs) != 1:
-            raise ValueError("internal: a UserForce family holds one function")
-        self.function = self.elements[0].params["function"]
+        functions = []
+        for e in self.elements:
+            if e.params["function"] not in functions:
+                functions.append(e.params["function"])
+        self.funs = tuple(c_callback(fn) for fn in functions)
+        self.fun_idx = np.array([functions.index(e.params["function"]) for e in self.elements],
+                                dtype=np.int64)
         width = max(1, max(e.params["params"].size for e in self.elements))
         self.params = np.zeros((self.n, width))
         for k, e in enumerate(self.elements):
@@ -72,6 +111,16 @@ class UserForce(ForceFamily):
         self.lam_rows = np.array(rows, dtype=np.int64)
         self.lam_offsets = np.array(off, dtype=np.int64)
 
+    def kernel_arrays(self):
+        return (self.funs, self.fun_idx, self.mi, self.mj, self.params, self.lam_rows,
+                self.lam_offsets)
+
     def evaluate(self, t, mb, P, A, V, W, r, R, fvals, lam, f, ch):
-        _user_jit(self.function, self.mi, self.mj, self.params, self.lam_rows,
-                  self.lam_offsets, t, lam, mb, P, A, V, W, r, R, f, ch)
+        args = (*self.kernel_arrays(), float(t), lam, mb, P, A, V, W, r, R, f, ch)
+        if getattr(self, "_entry", None) is None:
+            # numba types a tuple of first-class functions in Python (~1 ms a call): resolve
+            # the compiled overload once
+            sig = tuple(typeof(a) for a in args)
+            _user_jit.compile(sig)
+            self._entry = _user_jit.overloads[sig].entry_point
+        self._entry(*args)

@@ -98,7 +98,7 @@ def test_bad_force_elements():
     with pytest.raises(ValueError, match=r"bump_stop 'st': `axis` must be"):
         m.add_bump_stop("st", "ground.o", t, axis="w", clearance=0.0125, stiffness=1e6)
     with pytest.raises(TypeError, match=r"user force 'u': `function` must be compiled"):
-        m.add_user_force("u", "ground.o", t, lambda t, x, xd, lam, p: np.zeros(6))
+        m.add_user_force("u", "ground.o", t, lambda t, x, xd, lam, p, w: None)
     with pytest.raises(ValueError, match=r"driver 'd': a revolute joint has no coordinate "
                                          r"'distance'"):
         m.add_joint_driver("d", "pin", "distance", 0.0)
@@ -106,8 +106,8 @@ def test_bad_force_elements():
 
 def test_user_force_needs_known_joint():
     @njit
-    def zero(t, x, xd, lam, p):
-        return np.zeros(6)
+    def zero(t, x, xd, lam, p, w):
+        pass
 
     m, b = pendulum()
     m.add_user_force("u", "ground.o", b.add_marker("t"), zero, joint="nope")

@@ -77,13 +77,11 @@ MU, V_EPS = 0.3, 1e-4
 
 
 @njit
-def coulomb_on_reaction(t, x, xd, lam, params):
+def coulomb_on_reaction(t, x, xd, lam, params, w):
     """Friction along the slide axis z_i from the normal force of the prismatic joint's
     reaction (rows x, y: forces along x_i, y_i) — a reaction-dependent force (seed 002 eq. 2)."""
     normal = np.sqrt(lam[2] ** 2 + lam[3] ** 2)
-    w = np.zeros(6)
     w[2] = -params[0] * normal * np.tanh(xd[2] / params[1])
-    return w
 
 
 @pytest.mark.parametrize("formulation", ["ggl", "index1"])
@@ -106,11 +104,9 @@ def test_force_depending_on_joint_reaction(formulation):
 
 
 @njit
-def breaks_at_0p1(t, x, xd, lam, params):
-    w = np.zeros(6)
+def breaks_at_0p1(t, x, xd, lam, params, w):
     if t > 0.1:
         w[0] = np.nan
-    return w
 
 
 def test_failure_names_time_and_component_and_keeps_results(tmp_path):
