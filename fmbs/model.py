@@ -409,9 +409,10 @@ class Model:
 
     def add_user_force(self, name, marker_i, marker_j, function, params=(), *, joint=None):
         """Frame-to-frame force from a numba-compiled function
-        ``function(t, x, xd, lam, params) -> w`` with x, xd the relative displacement and
-        velocity as for the bushing, ``lam`` the multipliers of ``joint`` (its reaction,
-        zeros if no joint is given) and ``w`` the 6-vector wrench on body J in marker i axes."""
+        ``function(t, x, xd, lam, params, w) -> None`` with x, xd the relative displacement and
+        velocity as for the bushing, ``lam`` the multipliers of ``joint`` (its reaction; empty
+        if no joint is given), ``params`` the given parameters, writing into ``w`` (zeroed)
+        the 6-vector wrench on body J in marker i axes (forces/user.py)."""
         if joint is not None and not isinstance(joint, (str, Joint)):
             raise TypeError(f"user force '{name}': `joint` must be a joint or its name.")
         jname = joint.name if isinstance(joint, Joint) else joint
