@@ -1,0 +1,204 @@
+"""Turning points (reversals) of a load history.
+
+A turning point is a sample at which the history changes direction. Plateaus are collapsed to
+their first sample, and reversals whose range does not exceed the hysteresis gate are removed
+(ranges ``<= hysteresis`` are filtered out; with ``hysteresis=0`` only plateaus and
+non-reversals are removed). The first sample is always a turning point; the last turning point
+is the extreme of the last leg (for ``hysteresis=0`` the first sample of the final plateau).
+
+The filter is a per-sample state machine (:func:`_tp_update`), so it streams: feeding a
+history in chunks yields exactly the turning points of one pass.
+
+References
+----------
+ASTM E1049-85 (reapproved 2017), Standard Practices for Cycle Counting in Fatigue Analysis,
+section 3.2.11 (reversal) and section 5.4.
+"""
+
+import numba
+import numpy as np
+
+__all__ = ["turning_points", "check_history", "check_hysteresis"]
+
+
+def check_history(x, name="x", min_size=2):
+    """Return `x` as a contiguous float64 1-D array, or raise ``ValueError`` naming `name`."""
+    if np.iscomplexobj(x):
+        raise ValueError(f"`{name}` must be real-valued.")
+    try:
+        arr = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"`{name}` must be a 1-dimensional array of numbers.") from exc
+    if arr.ndim != 1:
+        raise ValueError(f"`{name}` must be 1-dimensional, got {arr.ndim} dimensions.")
+    if arr.size < min_size:
+        raise ValueError(
+            f"`{name}` must contain at least {min_size} samples, got {arr.size}."
+        )
+    arr = np.ascontiguousarray(arr)
+    finite = np.isfinite(arr)
+    if not finite.all():
+        k = int(np.argmin(finite))
+        raise ValueError(f"`{name}` must be finite; found {arr[k]} at index {k}.")
+    return arr
+
+
+def check_hysteresis(hysteresis):
+    """Return `hysteresis` as a float, or raise ``ValueError`` naming it."""
+    try:
+        h = float(hysteresis)
+    except (TypeError, ValueError) as exc:
+        raise ValueError("`hysteresis` must be a number.") from exc
+    if not np.isfinite(h) or h < 0.0:
+        raise ValueError(f"`hysteresis` must be finite and non-negative, got {hysteresis!r}.")
+    return h
+
+
+@numba.njit(cache=True, inline="always")
+def _tp_update(xi, gi, h, started, direction, last_v, cand_v, cand_i):
+    """One sample `xi` (global index `gi`) through the turning-point state machine.
+
+    State: `started` (first sample seen), `direction` (0 unknown, +1 rising, -1 falling),
+    `last_v` (value of the last turning point, used only while `direction == 0`), and the
+    candidate extreme of the current leg (`cand_v`, `cand_i`).
+    Returns the new state and ``(emit, emit_v, emit_i)``: whether a turning point is confirmed.
+    """
+    emit = False
+    emit_v = 0.0
+    emit_i = 0
+    if started == 0:
+        started = 1
+        last_v = xi
+        emit = True
+        emit_v = xi
+        emit_i = gi
+    elif direction == 0:
+        if abs(xi - last_v) > h:
+            direction = 1 if xi > last_v else -1
+            cand_v = xi
+            cand_i = gi
+    elif direction > 0:
+        if xi > cand_v:
+            cand_v = xi
+            cand_i = gi
+        elif cand_v - xi > h:
+            emit = True
+            emit_v = cand_v
+            emit_i = cand_i
+            last_v = cand_v
+            cand_v = xi
+            cand_i = gi
+            direction = -1
+    else:
+        if xi < cand_v:
+            cand_v = xi
+            cand_i = gi
+        elif xi - cand_v > h:
+            emit = True
+            emit_v = cand_v
+            emit_i = cand_i
+            last_v = cand_v
+            cand_v = xi
+            cand_i = gi
+            direction = 1
+    return started, direction, last_v, cand_v, cand_i, emit, emit_v, emit_i
+
+
+@numba.njit(cache=True)
+def _turning_points_stream_jit(x, offset, h, tp_f, tp_i, out_v, out_i):
+    """Confirmed turning points of chunk `x` into `out_v`, `out_i`; return how many.
+
+    `offset` is the global index of ``x[0]``. State carried between chunks, updated in place:
+    ``tp_f = [last_v, cand_v]``, ``tp_i = [started, direction, cand_i]``.
+    """
+    started = tp_i[0]
+    direction = tp_i[1]
+    cand_i = tp_i[2]
+    last_v = tp_f[0]
+    cand_v = tp_f[1]
+    n = 0
+    for i in range(x.shape[0]):
+        started, direction, last_v, cand_v, cand_i, emit, emit_v, emit_i = _tp_update(
+            x[i], offset + i, h, started, direction, last_v, cand_v, cand_i
+        )
+        if emit:
+            out_v[n] = emit_v
+            out_i[n] = emit_i
+            n += 1
+    tp_i[0] = started
+    tp_i[1] = direction
+    tp_i[2] = cand_i
+    tp_f[0] = last_v
+    tp_f[1] = cand_v
+    return n
+
+
+@numba.njit(cache=True)
+def _turning_points_finish_jit(tp_f, tp_i, out_v, out_i):
+    """The last turning point (the extreme of the last leg), if any; return 0 or 1."""
+    if tp_i[0] != 0 and tp_i[1] != 0:
+        out_v[0] = tp_f[1]
+        out_i[0] = tp_i[2]
+        return 1
+    return 0
+
+
+def _turning_points_kernel(x, h, use_jit):
+    """One pass of the streaming filter (numba, or its plain-Python `py_func` twin)."""
+    stream = _turning_points_stream_jit if use_jit else _turning_points_stream_jit.py_func
+    finish = _turning_points_finish_jit if use_jit else _turning_points_finish_jit.py_func
+    tp_f = np.zeros(2, dtype=np.float64)
+    tp_i = np.zeros(3, dtype=np.int64)
+    out_v = np.empty(x.shape[0] + 1, dtype=np.float64)
+    out_i = np.empty(x.shape[0] + 1, dtype=np.int64)
+    n = stream(x, 0, h, tp_f, tp_i, out_v, out_i)
+    n += finish(tp_f, tp_i, out_v[n:], out_i[n:])
+    # Views, not copies: the untouched tail of the buffers costs no physical memory, and a
+    # copy doubles the run time on white noise (page faults dominate; measured).
+    return out_v[:n], out_i[:n]
+
+
+def _turning_points_numpy(x, h):
+    """Oracle: vectorised for ``h == 0``; the plain-Python state machine otherwise."""
+    if h > 0.0:
+        return _turning_points_kernel(x, h, use_jit=False)
+    idx = np.concatenate(([0], np.flatnonzero(np.diff(x)) + 1))  # first sample of each plateau
+    v = x[idx]
+    if v.size == 1:
+        return v, idx.astype(np.int64)
+    d = np.diff(v)
+    interior = np.flatnonzero(d[:-1] * d[1:] < 0.0) + 1
+    keep = np.concatenate(([0], interior, [v.size - 1]))
+    return v[keep], idx[keep].astype(np.int64)
+
+
+def turning_points(x, *, hysteresis=0.0, use_jit=True):
+    """Turning points (reversals) of the history `x`.
+
+    Parameters
+    ----------
+    x : array_like, shape (n,)
+        Load history, finite, at least 2 samples.
+    hysteresis : float, optional
+        Gate: reversals with a range ``<= hysteresis`` are removed. Default 0 (only plateaus
+        and non-reversals are removed).
+    use_jit : bool, optional
+        Use the numba kernel (default) or the NumPy oracle.
+
+    Returns
+    -------
+    values : ndarray of float64
+        Values of the turning points.
+    indices : ndarray of int64
+        Their sample indices in `x` (first sample of a plateau).
+
+    Notes
+    -----
+    A constant history (or one that never leaves the gate) has a single turning point, the
+    first sample; it is not an error.
+    """
+    x = check_history(x)
+    h = check_hysteresis(hysteresis)
+    if not use_jit:
+        return _turning_points_numpy(x, h)
+    return _turning_points_kernel(x, h, use_jit=True)

@@ -1,0 +1,22 @@
+"""Finite-element library: materials, beam sections, 3D beams, assembly, modal analysis.
+
+    >>> from fmbs import fe
+    >>> steel = fe.IsotropicMaterial(E=210e9, nu=0.3, rho=7850.0)
+    >>> mesh = fe.Mesh.line((0, 0, 0), (1, 0, 0), 16)
+    >>> model = fe.FEModel(mesh)
+    >>> _ = model.add_beams("beam", fe.Rectangle(0.05, 0.02), steel, orientation=(0, 1, 0))
+    >>> model.fix(1, "123456")
+    >>> res = model.modal(6)
+"""
+
+from .beam import Beam3D, assemble, beam_rotation, to_global
+from .material import IsotropicMaterial
+from .mesh import DOF_NAMES, BeamGroup, ElementBlock, FEModel, Mesh, PointMass
+from .modal import ModalResult, modal_analysis
+from .sections import BeamSection, Box, CChannel, ISection, Rectangle, Tube
+
+__all__ = [
+    "DOF_NAMES", "Beam3D", "BeamGroup", "BeamSection", "Box", "CChannel", "ElementBlock",
+    "FEModel", "ISection", "IsotropicMaterial", "Mesh", "ModalResult", "PointMass",
+    "Rectangle", "Tube", "assemble", "beam_rotation", "modal_analysis", "to_global",
+]
