@@ -10,13 +10,23 @@
 """
 
 from .beam import Beam3D, assemble, beam_rotation, to_global
+from .craig_bampton import (
+    CraigBamptonResult,
+    ReducedBody,
+    craig_bampton,
+    damping_ratios,
+    modal_damping,
+    rigid_body_modes,
+)
 from .material import IsotropicMaterial
 from .mesh import DOF_NAMES, BeamGroup, ElementBlock, FEModel, Mesh, PointMass
 from .modal import ModalResult, modal_analysis
 from .sections import BeamSection, Box, CChannel, ISection, Rectangle, Tube
 
 __all__ = [
-    "DOF_NAMES", "Beam3D", "BeamGroup", "BeamSection", "Box", "CChannel", "ElementBlock",
-    "FEModel", "ISection", "IsotropicMaterial", "Mesh", "ModalResult", "PointMass",
-    "Rectangle", "Tube", "assemble", "beam_rotation", "modal_analysis", "to_global",
+    "DOF_NAMES", "Beam3D", "BeamGroup", "BeamSection", "Box", "CChannel", "CraigBamptonResult",
+    "ElementBlock", "FEModel", "ISection", "IsotropicMaterial", "Mesh", "ModalResult",
+    "PointMass", "Rectangle", "ReducedBody", "Tube", "assemble", "beam_rotation",
+    "craig_bampton", "damping_ratios", "modal_analysis", "modal_damping", "rigid_body_modes",
+    "to_global",
 ]
