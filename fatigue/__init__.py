@@ -1,5 +1,45 @@
-"""Standalone fatigue tools on NumPy arrays (no dependency on fmbs or wheelrail)."""
+"""Standalone fatigue tools on NumPy arrays (no dependency on fmbs or wheelrail).
 
+Modules: ``rainflow``/``turning_points`` (cycle counting), ``classification`` (range–mean and
+from–to matrices, load spectrum), ``mean_stress`` (amplitude transformation, Goodman, Gerber,
+Morrow, SWT, FKM), ``sn_curve`` (Basquin/Haibach, Eurocode 3, IIW, estimate from R_m,
+survival scaling), ``damage`` (Palmgren–Miner, lives, fatigue mileage).
+
+Names of quantities (pyLife-like; Greek letters spelled out):
+
+- ``range``/``range_``: cycle range ``|S_to − S_from|``; ``mean``: ``(S_from + S_to)/2``;
+  ``amplitude``: range/2; ``from_``, ``to``: start and reversal value; ``count``: cycles
+  (1.0 full, 0.5 half); ``S``: load in the quantity of an S–N curve; ``N``: cycles to failure.
+- ``k_1``, ``k_2``: S–N slopes above/below the knee; ``ND``, ``SD``: knee cycles and load;
+  ``N_L``, ``S_L``: cut-off; ``s_logN``: standard deviation of log10 N; ``survival``: P_S.
+- ``R_m``: tensile strength (MPa); ``sigma_f``: fatigue strength coefficient; ``psi``: ψ of
+  the amplitude transformation; ``M``: FKM mean-stress sensitivity; ``a_M``, ``b_M``.
+- ``damage``: Miner damage per block; ``speed`` (m/s), ``block_duration`` (s).
+"""
+
+from .classification import (
+    class_edges,
+    cumulative_frequency,
+    from_to_matrix,
+    from_to_values,
+    range_mean_matrix,
+)
+from .damage import MINER_RULES, fatigue_mileage, life_blocks, life_hours, miner_damage
+from .mean_stress import (
+    FKM_STEEL_A_M,
+    FKM_STEEL_B_M,
+    PSI_FREQUENCY_DOMAIN,
+    PSI_TIME_DOMAIN,
+    amplitude_mean_from_to,
+    amplitude_transformation,
+    fkm_equivalent_amplitude,
+    fkm_mean_stress_factor,
+    fkm_mean_stress_sensitivity,
+    gerber,
+    goodman,
+    morrow,
+    smith_watson_topper,
+)
 from .rainflow import (
     RESIDUE_OPTIONS,
     CycleRecorder,
@@ -7,6 +47,13 @@ from .rainflow import (
     RainflowResult,
     RangeHistogramRecorder,
     rainflow,
+)
+from .sn_curve import (
+    UTS_ESTIMATES,
+    SNCurve,
+    eurocode3_detail,
+    iiw_fat,
+    sn_curve_from_tensile_strength,
 )
 from .turning_points import turning_points
 
@@ -18,4 +65,32 @@ __all__ = [
     "RangeHistogramRecorder",
     "rainflow",
     "turning_points",
+    "class_edges",
+    "cumulative_frequency",
+    "from_to_matrix",
+    "from_to_values",
+    "range_mean_matrix",
+    "MINER_RULES",
+    "fatigue_mileage",
+    "life_blocks",
+    "life_hours",
+    "miner_damage",
+    "FKM_STEEL_A_M",
+    "FKM_STEEL_B_M",
+    "PSI_FREQUENCY_DOMAIN",
+    "PSI_TIME_DOMAIN",
+    "amplitude_mean_from_to",
+    "amplitude_transformation",
+    "fkm_equivalent_amplitude",
+    "fkm_mean_stress_factor",
+    "fkm_mean_stress_sensitivity",
+    "gerber",
+    "goodman",
+    "morrow",
+    "smith_watson_topper",
+    "UTS_ESTIMATES",
+    "SNCurve",
+    "eurocode3_detail",
+    "iiw_fat",
+    "sn_curve_from_tensile_strength",
 ]

@@ -1,0 +1,205 @@
+"""Tests of fatigue.sn_curve, fatigue.damage and fatigue.mean_stress.
+
+References: seed 004 Table 4.4 (fatigue mileage = v·t/D, eq. (4.7), 10 m/s, 20 s blocks),
+EN 1993-1-9 §7.1 (detail category 71), hand-computed mean-stress corrections, the FKM
+mean-stress sensitivity for steel.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from fatigue import (
+    PSI_FREQUENCY_DOMAIN,
+    PSI_TIME_DOMAIN,
+    SNCurve,
+    amplitude_transformation,
+    eurocode3_detail,
+    fatigue_mileage,
+    fkm_equivalent_amplitude,
+    fkm_mean_stress_factor,
+    fkm_mean_stress_sensitivity,
+    gerber,
+    goodman,
+    iiw_fat,
+    life_blocks,
+    life_hours,
+    miner_damage,
+    morrow,
+    smith_watson_topper,
+    sn_curve_from_tensile_strength,
+)
+
+# Seed 004 Table 4.4: node, damage per block [1e-6], printed mileage [1e4 km] as printed
+# (strings keep the number of printed digits).
+TABLE_4_4 = [
+    (104501, "8.40", "2.38"),
+    (104500, "5.64", "3.55"),
+    (103734, "2.28", "8.79"),
+    (47300, "1.50", "13.35"),
+    (31074, "1.50", "13.37"),
+    (47303, "1.42", "14.09"),
+    (103730, "0.352", "56.88"),
+    (83902, "0.073", "273.80"),
+    (83977, "0.0444", "450.80"),
+    (84279, "0.0321", "623.20"),
+]
+SPEED = 10.0  # m/s, seed 004 §4.4.2
+BLOCK = 20.0  # s
+
+
+def half_unit(printed):
+    """Half a unit of the last printed digit."""
+    decimals = len(printed.split(".")[1]) if "." in printed else 0
+    return 0.5 * 10.0 ** (-decimals)
+
+
+@pytest.mark.parametrize("node, damage, mileage", TABLE_4_4)
+def test_table_4_4_mileage_within_rounding_of_damage(node, damage, mileage):
+    # The printed mileage must lie in v·t/D for D anywhere in the rounding interval of the
+    # printed damage (the paper computed from unrounded damage).
+    D = float(damage) * 1e-6
+    dD = half_unit(damage) * 1e-6
+    km_hi = fatigue_mileage(D - dD, SPEED, BLOCK) / 1e4
+    km_lo = fatigue_mileage(D + dD, SPEED, BLOCK) / 1e4
+    printed = float(mileage)
+    assert km_lo - half_unit(mileage) <= printed <= km_hi + half_unit(mileage)
+
+
+@pytest.mark.parametrize("damage, mileage", [("8.40", "2.38"), ("5.64", "3.55")])
+def test_table_4_4_first_rows_to_printed_digits(damage, mileage):
+    km = fatigue_mileage(float(damage) * 1e-6, SPEED, BLOCK) / 1e4
+    assert round(km, 2) == float(mileage)  # 2.381 and 3.546
+
+
+def test_lives_from_damage():
+    D = 8.40e-6
+    assert life_blocks(D) == pytest.approx(1.19e5, abs=0.005e5)  # Table 4.4 cycle times
+    assert life_hours(D, BLOCK) == pytest.approx(BLOCK / D / 3600.0, rel=1e-15)
+    assert fatigue_mileage(0.0, SPEED, BLOCK) == math.inf
+
+
+CURVE = SNCurve(k_1=5.0, ND=1e6, SD=100.0)
+
+
+def test_single_amplitude_damage_is_n_over_N():
+    n, S = 1234.0, 150.0
+    N = 1e6 * (150.0 / 100.0) ** -5.0
+    assert miner_damage(CURVE, [S], [n]) == pytest.approx(n / N, rel=1e-15)
+    assert miner_damage(CURVE, [S], [n]) == n / float(CURVE.cycles(S))
+
+
+def test_miner_variants_ordering_straddling_knee():
+    amp = np.array([150.0, 80.0, 50.0])
+    cnt = np.array([1e3, 1e5, 1e6])
+    d_orig = miner_damage(CURVE, amp, cnt, rule="original")
+    d_haib = miner_damage(CURVE, amp, cnt, rule="haibach")
+    d_elem = miner_damage(CURVE, amp, cnt, rule="elementary")
+    assert d_orig == pytest.approx(1e3 / (1e6 * 1.5 ** -5), rel=1e-15)  # only above the knee
+    expected_haib = d_orig + 1e5 / (1e6 * 0.8 ** -9) + 1e6 / (1e6 * 0.5 ** -9)
+    assert d_haib == pytest.approx(expected_haib, rel=1e-14)
+    assert d_orig < d_haib < d_elem
+
+
+def test_eurocode_detail_71():
+    c = eurocode3_detail(71.0)
+    assert c.quantity == "range"
+    assert float(c.cycles(71.0)) == pytest.approx(2e6, rel=1e-12)
+    # knee: Δσ_D = 0.737·Δσ_C at 5e6 (EN 1993-1-9 Table 8.1 prints 52 MPa), cut-off
+    # Δσ_L = 0.549·Δσ_D at 1e8 (printed 29 MPa)
+    assert c.SD == pytest.approx(71.0 * 0.4 ** (1 / 3), rel=1e-15)
+    assert round(c.SD) == 52 and round(c.S_L) == 29
+    assert float(c.cycles(c.SD)) == pytest.approx(5e6, rel=1e-12)
+    assert float(c.cycles(c.S_L)) == pytest.approx(1e8, rel=1e-9)
+    assert float(c.cycles(0.999 * c.S_L)) == math.inf
+    assert float(c.cycles(40.0)) == pytest.approx(5e6 * (40.0 / c.SD) ** -5, rel=1e-12)
+    # damage takes amplitudes and doubles them for a range curve
+    assert miner_damage(c, [35.5], [1.0]) == pytest.approx(1 / 2e6, rel=1e-12)
+
+
+def test_iiw_fat():
+    c = iiw_fat(90.0)
+    assert float(c.cycles(90.0)) == pytest.approx(2e6, rel=1e-12)
+    assert c.ND == 1e7 and c.k_2 == 22.0
+
+
+def test_survival_scaling_99_percent():
+    c = SNCurve(k_1=5.0, ND=1e6, SD=100.0, s_logN=0.1)
+    c99 = c.at_survival(0.99)
+    assert c99.ND == pytest.approx(1e6 * 10 ** (-2.3263478740408408 * 0.1), rel=1e-12)
+    assert c99.SD == c.SD
+    assert c99.at_survival(0.5).ND == pytest.approx(1e6, rel=1e-12)
+
+
+def test_saph440_estimate_passes_through_its_points():
+    c = sn_curve_from_tensile_strength(440.0, "juvinall", s_logN=0.1)
+    assert float(c.cycles(0.9 * 440.0)) == pytest.approx(1e3, rel=1e-12)
+    assert c.SD == pytest.approx(0.38 * 440.0) and c.ND == 1e6
+    c = sn_curve_from_tensile_strength(440.0, "shigley")
+    assert c.k_1 == pytest.approx(3.0 / math.log10(1.8), rel=1e-15)
+
+
+def test_mean_stress_hand_values():
+    a, m = 100.0, 50.0
+    assert float(goodman(a, m, 440.0)) == pytest.approx(100 * 440 / 390, rel=1e-15)
+    assert float(gerber(a, m, 440.0)) == pytest.approx(100 * 193600 / 191100, rel=1e-15)
+    assert float(gerber(a, -m, 440.0)) == a
+    assert float(morrow(a, m, 900.0)) == pytest.approx(100 * 900 / 850, rel=1e-15)
+    assert float(smith_watson_topper(a, m)) == pytest.approx(math.sqrt(15000.0), rel=1e-15)
+    assert float(smith_watson_topper(a, -150.0)) == 0.0
+    assert PSI_TIME_DOMAIN == 0.3 and PSI_FREQUENCY_DOMAIN == 0.7  # seed 000 §3
+    assert float(amplitude_transformation(a, m, PSI_TIME_DOMAIN)) == pytest.approx(115.0)
+    assert float(amplitude_transformation(a, m, PSI_FREQUENCY_DOMAIN)) == pytest.approx(135.0)
+
+
+def test_fkm_sensitivity_and_haigh_segments():
+    M = fkm_mean_stress_sensitivity(440.0)
+    assert M == pytest.approx(0.35e-3 * 440.0 - 0.1, abs=1e-15)  # 0.054
+    assert round(M, 3) == 0.054
+    a = 100.0
+    mean = np.array([-300.0, 50.0, 200.0, 400.0])  # segments I, II, III, IV
+    eq = fkm_equivalent_amplitude(a, mean, M)
+    expected = [a * (1 - M), a + M * 50.0, (1 + M) / (1 + M / 3) * (a + M / 3 * 200.0),
+                a * 3 * (1 + M) ** 2 / (3 + M)]
+    np.testing.assert_allclose(eq, expected, rtol=1e-15)
+    np.testing.assert_allclose(eq * fkm_mean_stress_factor(a, mean, M), a, rtol=1e-14)
+    # continuity at R = inf (σm = −σa), R = 0 (σm = σa), R = 0.5 (σm = 3σa)
+    for s in (-1.0, 1.0, 3.0):
+        lo, hi = fkm_equivalent_amplitude(a, [s * a * (1 - 1e-12), s * a * (1 + 1e-12)], M)
+        assert lo == pytest.approx(hi, rel=1e-10)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(k_1=-3.0, ND=1e6, SD=100.0), "`k_1`"),
+    (dict(k_1=5.0, ND=1.0, SD=100.0), "`ND`"),
+    (dict(k_1=5.0, ND=1e6, SD=0.0), "`SD`"),
+    (dict(k_1=5.0, ND=1e6, SD=100.0, k_2=3.0), "`k_2`"),
+    (dict(k_1=5.0, ND=1e6, SD=100.0, k_2=9.0, N_L=1e5), "`N_L`"),
+    (dict(k_1=5.0, ND=1e6, SD=100.0, N_L=1e8), "`N_L`"),
+    (dict(k_1=5.0, ND=1e6, SD=100.0, quantity="peak"), "`quantity`"),
+])
+def test_sn_curve_bad_parameters(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        SNCurve(**kwargs)
+
+
+def test_bad_inputs():
+    with pytest.raises(ValueError, match="`count`"):
+        miner_damage(CURVE, [150.0], [-1.0])
+    with pytest.raises(ValueError, match="`count`"):
+        miner_damage(CURVE, [150.0], [np.nan])
+    with pytest.raises(ValueError, match="`amplitude`"):
+        miner_damage(CURVE, [np.inf], [1.0])
+    with pytest.raises(ValueError, match="`rule`"):
+        miner_damage(CURVE, [150.0], [1.0], rule="linear")
+    with pytest.raises(ValueError, match="`mean`"):
+        goodman(100.0, 440.0, 440.0)
+    with pytest.raises(ValueError, match="`psi`"):
+        amplitude_transformation(100.0, 0.0, -0.3)
+    with pytest.raises(ValueError, match="`method`"):
+        sn_curve_from_tensile_strength(440.0, "guess")
+    with pytest.raises(ValueError, match="`damage`"):
+        fatigue_mileage(-1e-6, SPEED, BLOCK)
+    with pytest.raises(ValueError, match="`survival`"):
+        CURVE.at_survival(1.0, s_logN=0.1)
