@@ -3,7 +3,9 @@
 Modules: ``rainflow``/``turning_points`` (cycle counting), ``classification`` (range–mean and
 from–to matrices, load spectrum), ``mean_stress`` (amplitude transformation, Goodman, Gerber,
 Morrow, SWT, FKM), ``sn_curve`` (Basquin/Haibach, Eurocode 3, IIW, estimate from R_m,
-survival scaling), ``damage`` (Palmgren–Miner, lives, fatigue mileage).
+survival scaling), ``damage`` (Palmgren–Miner, lives, fatigue mileage), ``spectral``
+(spectral moments, crossing rates, narrow-band/Dirlik/Tovo–Benasciutti/Zhao–Baker damage
+intensity, Kowalewski class matrix).
 
 Names of quantities (pyLife-like; Greek letters spelled out):
 
@@ -55,6 +57,21 @@ from .sn_curve import (
     iiw_fat,
     sn_curve_from_tensile_strength,
 )
+from .spectral import (
+    DAMAGE_METHODS,
+    CrossingRates,
+    bandwidth_parameter,
+    basquin_constants,
+    crossing_rates,
+    damage_dirlik,
+    damage_intensity,
+    damage_narrow_band,
+    damage_tovo_benasciutti,
+    damage_zhao_baker,
+    kowalewski_matrix,
+    moments_from_covariances,
+    spectral_moments,
+)
 from .turning_points import turning_points
 
 __all__ = [
@@ -93,4 +110,17 @@ __all__ = [
     "eurocode3_detail",
     "iiw_fat",
     "sn_curve_from_tensile_strength",
+    "DAMAGE_METHODS",
+    "CrossingRates",
+    "bandwidth_parameter",
+    "basquin_constants",
+    "crossing_rates",
+    "damage_dirlik",
+    "damage_intensity",
+    "damage_narrow_band",
+    "damage_tovo_benasciutti",
+    "damage_zhao_baker",
+    "kowalewski_matrix",
+    "moments_from_covariances",
+    "spectral_moments",
 ]
