@@ -21,12 +21,14 @@ from .craig_bampton import (
 from .material import IsotropicMaterial
 from .mesh import DOF_NAMES, BeamGroup, ElementBlock, FEModel, Mesh, PointMass
 from .modal import ModalResult, modal_analysis
+from .nastran import BulkDataError, GenericSection, read_bulk
 from .sections import BeamSection, Box, CChannel, ISection, Rectangle, Tube
 
 __all__ = [
-    "DOF_NAMES", "Beam3D", "BeamGroup", "BeamSection", "Box", "CChannel", "CraigBamptonResult",
-    "ElementBlock", "FEModel", "ISection", "IsotropicMaterial", "Mesh", "ModalResult",
+    "DOF_NAMES", "Beam3D", "BeamGroup", "BeamSection", "Box", "BulkDataError", "CChannel",
+    "CraigBamptonResult", "ElementBlock", "FEModel", "GenericSection", "ISection",
+    "IsotropicMaterial", "Mesh", "ModalResult",
     "PointMass", "Rectangle", "ReducedBody", "Tube", "assemble", "beam_rotation",
-    "craig_bampton", "damping_ratios", "modal_analysis", "modal_damping", "rigid_body_modes",
-    "to_global",
+    "craig_bampton", "damping_ratios", "modal_analysis", "modal_damping", "read_bulk",
+    "rigid_body_modes", "to_global",
 ]
