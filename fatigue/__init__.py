@@ -3,7 +3,9 @@
 Modules: ``rainflow``/``turning_points`` (cycle counting), ``classification`` (range–mean and
 from–to matrices, load spectrum), ``mean_stress`` (amplitude transformation, Goodman, Gerber,
 Morrow, SWT, FKM), ``sn_curve`` (Basquin/Haibach, Eurocode 3, IIW, estimate from R_m,
-survival scaling), ``damage`` (Palmgren–Miner, lives, fatigue mileage), ``spectral``
+survival scaling), ``damage`` (Palmgren–Miner, lives, fatigue mileage), ``damage_values``
+(seed 000 eq. (17)–(20): equivalent harmonic amplitude, damage value, correlation,
+combined damage value; mix of operational conditions), ``spectral``
 (spectral moments, crossing rates, narrow-band/Dirlik/Tovo–Benasciutti/Zhao–Baker damage
 intensity, Kowalewski class matrix).
 
@@ -27,6 +29,23 @@ from .classification import (
     range_mean_matrix,
 )
 from .damage import MINER_RULES, fatigue_mileage, life_blocks, life_hours, miner_damage
+from .damage_values import (
+    K_EQUIVALENT,
+    N_REF,
+    NU_EXPONENT,
+    SHAPE_EXPONENT,
+    amplitude_limit_from_sn_curve,
+    combined_damage_value,
+    correlation_coefficient,
+    correlation_from_covariance,
+    correlation_matrix,
+    damage_value,
+    equivalent_harmonic_amplitude,
+    mix_collectives,
+    operational_mix,
+    smith_stress_limit,
+    spectrum_shape,
+)
 from .mean_stress import (
     FKM_STEEL_A_M,
     FKM_STEEL_B_M,
@@ -92,6 +111,21 @@ __all__ = [
     "life_blocks",
     "life_hours",
     "miner_damage",
+    "K_EQUIVALENT",
+    "N_REF",
+    "NU_EXPONENT",
+    "SHAPE_EXPONENT",
+    "amplitude_limit_from_sn_curve",
+    "combined_damage_value",
+    "correlation_coefficient",
+    "correlation_from_covariance",
+    "correlation_matrix",
+    "damage_value",
+    "equivalent_harmonic_amplitude",
+    "mix_collectives",
+    "operational_mix",
+    "smith_stress_limit",
+    "spectrum_shape",
     "FKM_STEEL_A_M",
     "FKM_STEEL_B_M",
     "PSI_FREQUENCY_DOMAIN",
