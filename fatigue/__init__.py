@@ -7,7 +7,9 @@ survival scaling), ``damage`` (Palmgren–Miner, lives, fatigue mileage), ``dama
 (seed 000 eq. (17)–(20): equivalent harmonic amplitude, damage value, correlation,
 combined damage value; mix of operational conditions), ``spectral``
 (spectral moments, crossing rates, narrow-band/Dirlik/Tovo–Benasciutti/Zhao–Baker damage
-intensity, Kowalewski class matrix).
+intensity, Kowalewski class matrix), ``standards`` (seed 003 §3: EN 12082 axlebox test loads,
+speed and Table-1 program, simulated F_ax/F_N against the test ratio; EN 13913 staircase levels
+and programming blocks by peak counting between zero crossings).
 
 Names of quantities (pyLife-like; Greek letters spelled out):
 
@@ -91,6 +93,27 @@ from .spectral import (
     moments_from_covariances,
     spectral_moments,
 )
+from .standards import (
+    EN12082_AXIAL_SPEED_FRACTION,
+    EN12082_SAFETY_FACTOR,
+    EN12082_TABLE1,
+    EN13913_N_BLOCKS,
+    EN13913_STAIRCASE_CYCLES,
+    EN13913_STAIRCASE_FACTORS,
+    EN12082Loads,
+    ProgrammingBlocks,
+    RatioComparison,
+    block_edges,
+    compare_ratio_history,
+    en12082_axial_load_active,
+    en12082_test_loads,
+    en12082_test_speed,
+    en12082_track_program,
+    peak_count,
+    programming_blocks,
+    staircase_levels,
+    vehicle_mass,
+)
 from .turning_points import turning_points
 
 __all__ = [
@@ -157,4 +180,23 @@ __all__ = [
     "kowalewski_matrix",
     "moments_from_covariances",
     "spectral_moments",
+    "EN12082_AXIAL_SPEED_FRACTION",
+    "EN12082_SAFETY_FACTOR",
+    "EN12082_TABLE1",
+    "EN13913_N_BLOCKS",
+    "EN13913_STAIRCASE_CYCLES",
+    "EN13913_STAIRCASE_FACTORS",
+    "EN12082Loads",
+    "ProgrammingBlocks",
+    "RatioComparison",
+    "block_edges",
+    "compare_ratio_history",
+    "en12082_axial_load_active",
+    "en12082_test_loads",
+    "en12082_test_speed",
+    "en12082_track_program",
+    "peak_count",
+    "programming_blocks",
+    "staircase_levels",
+    "vehicle_mass",
 ]
