@@ -223,17 +223,13 @@ class Box(BeamSection):
 
 
 @dataclass(frozen=True)
-class ISection(BeamSection):
-    """Doubly symmetric I-section: flange width ``b`` (y), total height ``h`` (z), web
-    thickness ``tw``, flange thickness ``tf``.
-
-    A, Iy, Iz are exact for the three rectangles (fillets ignored). J is the thin-walled open
-    section sum Σ l t^3 / 3 [Roark, Table 10.7 case 26] on the mid-line: two flanges of length
-    b and a web of length h - tf. Shear coefficient along the web (z): Cowper's I-section with
+class _FlangedSection(BeamSection):
+    """Two flanges of width ``b`` (y) and thickness ``tf`` joined by a web of thickness ``tw``,
+    total height ``h`` (z): what the I-section and the channel share (area, Iy, shear
+    coefficients). Shear coefficient along the web (z): Cowper's I-section with
     m = 2 b tf / (h tw), n = b / h, flange term 30 n^2 (m + m^2) + 5 nu n^2 (8 m + 9 m^2)
-    [Cowper, Table 1]. Along the flanges (y) Cowper gives no entry; we use the flanges as two
-    rectangles, ky = (5/6) 2 b tf / A (an approximation).
-    """
+    [Cowper, Table 1]; along the flanges (y) Cowper gives no entry, so the flanges are taken as
+    two rectangles, ky = (5/6) 2 b tf / A (an approximation)."""
 
     b: float
     h: float
@@ -260,14 +256,6 @@ class ISection(BeamSection):
     def Iy(self) -> float:
         return (self.b * self.h**3 - (self.b - self.tw) * self.hw**3) / 12.0
 
-    @property
-    def Iz(self) -> float:
-        return (2.0 * self.tf * self.b**3 + self.hw * self.tw**3) / 12.0
-
-    @property
-    def J(self) -> float:
-        return (2.0 * self.b * self.tf**3 + (self.h - self.tf) * self.tw**3) / 3.0
-
     def ky(self, nu: float) -> float:
         _check_nu(nu)
         return 5.0 / 6.0 * 2.0 * self.b * self.tf / self.A
@@ -281,44 +269,39 @@ class ISection(BeamSection):
 
 
 @dataclass(frozen=True)
-class CChannel(BeamSection):
+class ISection(_FlangedSection):
+    """Doubly symmetric I-section: flange width ``b`` (y), total height ``h`` (z), web
+    thickness ``tw``, flange thickness ``tf``.
+
+    A, Iy, Iz are exact for the three rectangles (fillets ignored). J is the thin-walled open
+    section sum Σ l t^3 / 3 [Roark, Table 10.7 case 26] on the mid-line: two flanges of length
+    b and a web of length h - tf. Shear coefficients: see ``_FlangedSection``.
+    """
+
+    @property
+    def Iz(self) -> float:
+        return (2.0 * self.tf * self.b**3 + self.hw * self.tw**3) / 12.0
+
+    @property
+    def J(self) -> float:
+        return (2.0 * self.b * self.tf**3 + (self.h - self.tf) * self.tw**3) / 3.0
+
+
+@dataclass(frozen=True)
+class CChannel(_FlangedSection):
     """Channel (C) section: flange width ``b`` (y, including the web), total height ``h`` (z),
     web thickness ``tw``, flange thickness ``tf``. The web lies at the section's back.
 
     Properties are about the centroid; ``y_centroid`` is its distance from the back of the
     web. The shear centre offset is not modelled (the beam axis is the centroidal axis).
     J = Σ l t^3 / 3 on the mid-line [Roark, Table 10.7 case 26]: flanges of length b - tw/2,
-    web of length h - tf. Shear coefficients are approximations: kz uses Cowper's I-section
-    formula for the same flange and web areas, ky = (5/6) 2 b tf / A as for the I-section.
+    web of length h - tf. Shear coefficients are approximations: those of the I-section with
+    the same flange and web areas (``_FlangedSection``).
     """
-
-    b: float
-    h: float
-    tw: float
-    tf: float
-
-    def __post_init__(self):
-        _check_positive(self, "b", "h", "tw", "tf")
-        if self.tw >= self.b:
-            raise ValueError(f"`tw` must be < b = {self.b:g}, got {self.tw!r}.")
-        if 2.0 * self.tf >= self.h:
-            raise ValueError(f"`tf` must be < h / 2 = {self.h / 2:g}, got {self.tf!r}.")
-
-    @property
-    def hw(self) -> float:
-        return self.h - 2.0 * self.tf
-
-    @property
-    def A(self) -> float:
-        return 2.0 * self.b * self.tf + self.hw * self.tw
 
     @property
     def y_centroid(self) -> float:
         return (self.b**2 * self.tf + self.hw * self.tw**2 / 2.0) / self.A
-
-    @property
-    def Iy(self) -> float:
-        return (self.b * self.h**3 - (self.b - self.tw) * self.hw**3) / 12.0
 
     @property
     def Iz(self) -> float:
@@ -330,14 +313,3 @@ class CChannel(BeamSection):
     @property
     def J(self) -> float:
         return (2.0 * (self.b - self.tw / 2) * self.tf**3 + (self.h - self.tf) * self.tw**3) / 3.0
-
-    def ky(self, nu: float) -> float:
-        _check_nu(nu)
-        return 5.0 / 6.0 * 2.0 * self.b * self.tf / self.A
-
-    def kz(self, nu: float) -> float:
-        _check_nu(nu)
-        m = 2.0 * self.b * self.tf / (self.h * self.tw)
-        n = self.b / self.h
-        flange = 30.0 * n**2 * (m + m**2) + 5.0 * nu * n**2 * (8.0 * m + 9.0 * m**2)
-        return cowper_thin_walled(nu, m, n, flange)
