@@ -130,6 +130,19 @@ def fkm_mean_stress_sensitivity(R_m, a_M=FKM_STEEL_A_M, b_M=FKM_STEEL_B_M):
     return M
 
 
+def _fkm_segments(amplitude, mean, M):
+    """Validated (σ_a, σ_m, M) and the masks of the four FKM Haigh segments I–IV."""
+    a, m = _amplitude_mean(amplitude, mean)
+    M = float(as_finite_array(M, "M"))
+    if not 0.0 <= M < 1.0:
+        raise ValueError(f"`M` must lie in [0, 1), got {M}.")
+    seg1 = m < -a
+    seg4 = m >= 3.0 * a
+    seg2 = ~seg1 & ~seg4 & (m <= a)
+    seg3 = ~seg1 & ~seg2 & ~seg4
+    return a, m, M, (seg1, seg2, seg3, seg4)
+
+
 def fkm_mean_stress_factor(amplitude, mean, M):
     """FKM mean-stress factor ``K_AK = σ_AK/σ_WK`` for a constant stress ratio R.
 
@@ -143,15 +156,8 @@ def fkm_mean_stress_factor(amplitude, mean, M):
     The segments join continuously at R = ∞, 0 and 0.5. A cycle with ``σ_a = 0`` falls in
     segment I, II or IV by the sign of σ_m. Returns an ndarray of K_AK (dimensionless).
     """
-    a, m = _amplitude_mean(amplitude, mean)
-    M = float(as_finite_array(M, "M"))
-    if not 0.0 <= M < 1.0:
-        raise ValueError(f"`M` must lie in [0, 1), got {M}.")
+    a, m, M, (seg1, seg2, seg3, seg4) = _fkm_segments(amplitude, mean, M)
     k = np.empty(a.shape, dtype=np.float64)
-    seg1 = m < -a
-    seg4 = m >= 3.0 * a
-    seg2 = ~seg1 & ~seg4 & (m <= a)
-    seg3 = ~seg1 & ~seg2 & ~seg4
     k[seg1] = 1.0 / (1.0 - M)
     # written with σ_a multiplied through so that no division by σ_a occurs
     k[seg2] = a[seg2] / (a[seg2] + M * m[seg2])
@@ -165,15 +171,8 @@ def fkm_equivalent_amplitude(amplitude, mean, M):
 
     In segment II this is ``σ_a + M σ_m`` — seed 000 eq. (10) with ψ = M.
     """
-    a, m = _amplitude_mean(amplitude, mean)
-    M = float(as_finite_array(M, "M"))
-    if not 0.0 <= M < 1.0:
-        raise ValueError(f"`M` must lie in [0, 1), got {M}.")
+    a, m, M, (seg1, seg2, seg3, seg4) = _fkm_segments(amplitude, mean, M)
     out = np.empty(a.shape, dtype=np.float64)
-    seg1 = m < -a
-    seg4 = m >= 3.0 * a
-    seg2 = ~seg1 & ~seg4 & (m <= a)
-    seg3 = ~seg1 & ~seg2 & ~seg4
     out[seg1] = a[seg1] * (1.0 - M)
     out[seg2] = a[seg2] + M * m[seg2]
     out[seg3] = (1.0 + M) / (1.0 + M / 3.0) * (a[seg3] + M / 3.0 * m[seg3])

@@ -66,6 +66,8 @@ def apply_wrench_pair(f, bi, bj, Wr, A, mi, p_j, r, R):
 
 @njit(cache=True)
 def _bushing_jit(mi, mj, K, D, W0, t_x, t_y, t_o, mb, P, A, V, W, r, R, f, ch):
+    if mi.size == 0:  # no element: skip the scratch allocations (called every residual)
+        return
     x = np.empty(6)
     xd = np.empty(6)
     Wr = np.empty(6)

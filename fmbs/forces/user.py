@@ -49,6 +49,8 @@ NO_FORCE = c_callback(njit(_no_force))
 @njit(cache=True)
 def _user_jit(funs, fun_idx, mi, mj, params, lam_rows, lam_offsets, t, lam, mb, P, A, V, W, r,
               R, f, ch):
+    if mi.size == 0:  # no element: skip the scratch allocations (called every residual)
+        return
     x = np.empty(6)
     xd = np.empty(6)
     w = np.empty(6)
