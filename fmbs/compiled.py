@@ -85,7 +85,8 @@ LAYOUT = Layout([
                 ("elem", "i8", 1), ("lam_ptr", "i8", 1), ("lam_rows", "i8", 1)]),
     # addresses of the system's `variant` (evaluate, flexible inertia, flexible mass matrix)
     ("variant", [("addr", "i8", 1)]),
-])
+], module=__name__)
+globals().update(LAYOUT.records)  # ModelArrays, SpringDamperArrays, ...: numba's cache needs them
 (G_MODEL, G_SPRING, G_BUSHING, G_STOP, G_DAMPER, G_APPLIED, G_USER, G_CHANNELS, G_SCRATCH,
  G_LAYOUT, G_JAC, G_FLEX, G_SWITCH, G_VARIANT) = range(len(LAYOUT.groups))
 _group = group_loader(LAYOUT)
@@ -241,12 +242,12 @@ def _evaluate(t, q, v, lam_full, h, flex, rows):
                                  Phir, Jl, R, S, W, w, rates, nv_rigid, G, gamma)
     f[:, :] = 0.0
     inertial_forces(mass, J, gravity, w, wc, f)
-    _spring_damper_jit(*_group(h, G_SPRING), mb_f, P, V, r_f, R_f, f, ch_s)
-    _bushing_jit(*_group(h, G_BUSHING), mb_f, P, A, V, W, r_f, R_f, f, ch_b)
-    _bump_stop_jit(*_group(h, G_STOP), mb_f, P, A, V, W, r_f, R_f, f, ch_st)
-    _bilinear_damper_jit(*_group(h, G_DAMPER), mb_f, P, V, r_f, R_f, f, ch_d)
-    _applied_jit(*_group(h, G_APPLIED), fvals, mb_f, P, A, r_f, R_f, f, ch_a)
-    _user_jit(*_group(h, G_USER), t, lam_full, mb_f, P, A, V, W, r_f, R_f, w, wc, f, ch_u)
+    _spring_damper_jit(*_group(h, G_SPRING)[:], mb_f, P, V, r_f, R_f, f, ch_s)
+    _bushing_jit(*_group(h, G_BUSHING)[:], mb_f, P, A, V, W, r_f, R_f, f, ch_b)
+    _bump_stop_jit(*_group(h, G_STOP)[:], mb_f, P, A, V, W, r_f, R_f, f, ch_st)
+    _bilinear_damper_jit(*_group(h, G_DAMPER)[:], mb_f, P, V, r_f, R_f, f, ch_d)
+    _applied_jit(*_group(h, G_APPLIED)[:], fvals, mb_f, P, A, r_f, R_f, f, ch_a)
+    _user_jit(*_group(h, G_USER)[:], t, lam_full, mb_f, P, A, V, W, r_f, R_f, w, wc, f, ch_u)
     if flex is not None and fq.size > 0:
         fq[:] = 0.0
         flexk.fold_marker_loads(nb, fm_marker, fm_body, fb_body, fb_qoff, Phit, Phir, Jl, r, R,
@@ -267,7 +268,7 @@ def evaluate_system(t, q, v, lam_full, args):
     """Kinematics, constraint rows and generalised forces into the scratch arrays, by the
     system's variant of `_evaluate` (called through its address: its code is compiled
     once per variant and not again into every caller)."""
-    _evaluate_at(_group(args, G_VARIANT)[0][0])(t, q, v, lam_full, args)
+    _evaluate_at(_group(args, G_VARIANT).addr[0])(t, q, v, lam_full, args)
 
 
 @njit(cache=True)
@@ -279,20 +280,20 @@ def switch_watch_jit(t, y, yp, args, g):
     STRIBECK_ZONE), a microslip element at rest Δ_max − |Δ|; every one ends the segment when
     it falls through zero."""
     h = args
-    keep = _group(h, G_MODEL)[12]
+    keep = _group(h, G_MODEL).keep_rows
     scratch = _group(h, G_SCRATCH)
-    phi_full = scratch[10]
-    P, A, V, W = scratch[5], scratch[6], scratch[8], scratch[9]
-    dims = _group(h, G_FLEX)[0]
+    phi_full = scratch.phi
+    P, A, V, W = scratch.mP, scratch.mA, scratch.mV, scratch.mW
+    dims = _group(h, G_FLEX).dims
     nq = dims[0] + dims[2]
     nv = dims[1] + dims[2]
-    o_lam = _group(h, G_LAYOUT)[0][4]
+    o_lam = _group(h, G_LAYOUT).offsets[4]
     lam_full = np.zeros(phi_full.size)
     for k in range(keep.size):
         lam_full[keep[k]] = y[o_lam + k]
     evaluate_system(t, y[:nq], y[nq:nq + nv], lam_full, args)
     codes, rows_sw, mi, mj, elem, lam_ptr, lam_rows = _group(h, G_SWITCH)
-    params = _group(h, G_USER)[4]
+    params = _group(h, G_USER).params
     x = np.empty(6)
     xd = np.empty(6)
     for k in range(codes.size):
@@ -325,15 +326,15 @@ def residual_jit(t, y, yp, args, out):
     """F(t, y, y′) of the formulation described by args (see formulations.py)."""
     h = args
     model = _group(h, G_MODEL)
-    mass, J = model[0], model[1]
-    keep = model[12]
-    w_mask, spin_body, spin_axis = model[17], model[18], model[19]
+    mass, J = model.mass, model.J
+    keep = model.keep_rows
+    w_mask, spin_body, spin_axis = model.w_mask, model.spin_body, model.spin_axis
     scratch = _group(h, G_SCRATCH)
-    phi, G, phit, gamma = scratch[10], scratch[11], scratch[12], scratch[13]
-    layout = _group(h, G_LAYOUT)[0]
+    phi, G, phit, gamma = scratch.phi, scratch.G, scratch.phit, scratch.gamma
+    layout = _group(h, G_LAYOUT).offsets
     flex = _group(h, G_FLEX)
-    dims = flex[0]
-    fgen = flex[-1]
+    dims = flex.dims
+    fgen = flex.fgen
     ggl, with_acc, o_v, o_a, o_lam, o_mu, o_mue, n = (layout[0], layout[1], layout[2], layout[3],
                                                        layout[4], layout[5], layout[6], layout[7])
     nq = dims[0] + dims[2]
@@ -351,7 +352,7 @@ def residual_jit(t, y, yp, args, out):
               with_acc == 1, keep, phi, G, phit, gamma, fgen, mass, J, w_mask, spin_body,
               spin_axis, out, o_v, o_a, o_lam, o_mu, o_mue)
     if dims[2] > 0:
-        _inertia_at(_group(h, G_VARIANT)[0][1])(q, a, out, o_a if with_acc == 1 else o_v, h)
+        _inertia_at(_group(h, G_VARIANT).addr[1])(q, a, out, o_a if with_acc == 1 else o_v, h)
 
 
 @njit(cache=True)
@@ -361,20 +362,20 @@ def jacobian_jit(t, y, yp, cj, args, Jout):
     h = args
     model = _group(h, G_MODEL)
     scratch = _group(h, G_SCRATCH)
-    layout = _group(h, G_LAYOUT)[0]
+    layout = _group(h, G_LAYOUT).offsets
     jac = _group(h, G_JAC)
     flex = _group(h, G_FLEX)
-    mass = model[0]
-    keep = model[12]
-    G_full = scratch[11]
-    r0 = scratch[16]
-    r1 = scratch[17]
-    yy = scratch[18]
+    mass = model.mass
+    keep = model.keep_rows
+    G_full = scratch.G
+    r0 = scratch.r0
+    r1 = scratch.r1
+    yy = scratch.yy
     (colour_ptr, colour_bodies, rows_ptr, rows_idx, M_rigid, inv_m, _, lambda_forces,
      Mfull) = jac
     ggl, with_acc, o_v, o_a, o_lam, o_mu, o_mue = (layout[0], layout[1], layout[2], layout[3],
                                                     layout[4], layout[5], layout[6])
-    dims = flex[0]
+    dims = flex.dims
     nb = mass.size
     nq_rigid, nv_rigid, nf = dims[0], dims[1], dims[2]
     nq = nq_rigid + nf
@@ -388,7 +389,7 @@ def jacobian_jit(t, y, yp, cj, args, Jout):
         for j in range(nv):
             Mfull[i, j] = M_rigid[i, j]
     if nf > 0:
-        _mass_at(_group(h, G_VARIANT)[0][2])(y[:nq], y[nq:nq + nv], Mfull, h)
+        _mass_at(_group(h, G_VARIANT).addr[2])(y[:nq], y[nq:nq + nv], Mfull, h)
     residual_jit(t, y, yp, args, r0)
     eps = np.sqrt(np.finfo(np.float64).eps)
     for c in range(colour_ptr.size - 1):
@@ -501,13 +502,13 @@ def project_jit(t, y, yp, args):
     scratch = _group(h, G_SCRATCH)
     jac = _group(h, G_JAC)
     flex = _group(h, G_FLEX)
-    mass = model[0]
-    keep = model[12]
-    w_mask, spin_body, spin_axis = model[17], model[18], model[19]
-    phi_full, G_full, phit_full = scratch[10], scratch[11], scratch[12]
-    inv_m = jac[5]
-    tol = jac[6][0]
-    dims = flex[0]
+    mass = model.mass
+    keep = model.keep_rows
+    w_mask, spin_body, spin_axis = model.w_mask, model.spin_body, model.spin_axis
+    phi_full, G_full, phit_full = scratch.phi, scratch.G, scratch.phit
+    inv_m = jac.inv_m
+    tol = jac.project_tol[0]
+    dims = flex.dims
     nb = mass.size
     nq_rigid, nv_rigid = dims[0], dims[1]
     nq = nq_rigid + dims[2]
@@ -568,10 +569,10 @@ def _flex_inertia(q, a, out, offset, h):
     """(M(q) − diag(m, J₀)) a of the flexible bodies, added to ``out[offset:]``."""
     model = _group(h, G_MODEL)
     flex = _group(h, G_FLEX)
-    dims = flex[0]
-    flexk.mass_increment(q, a, dims[0], dims[1], flex[1], flex[2], flex[3], flex[4], flex[5],
-                         flex[6], flex[7], model[0], model[1], _group(h, G_SCRATCH)[1], out,
-                         offset)
+    dims = flex.dims
+    flexk.mass_increment(q, a, dims[0], dims[1], flex.body, flex.qoff, flex.order, flex.inv_ptr,
+                         flex.inv, flex.kg_ptr, flex.kg, model.mass, model.J,
+                         _group(h, G_SCRATCH).R, out, offset)
 
 
 def _flex_mass_matrix(q, v, M, h):
@@ -579,11 +580,11 @@ def _flex_mass_matrix(q, v, M, h):
     model = _group(h, G_MODEL)
     scratch = _group(h, G_SCRATCH)
     flex = _group(h, G_FLEX)
-    dims = flex[0]
-    body_kinematics(q, v, model[17], scratch[0], scratch[1], scratch[2], scratch[3],
-                    scratch[4])
-    flexk.mass_matrix(q, dims[0], dims[1], flex[1], flex[2], flex[3], flex[4], flex[5],
-                      flex[6], flex[7], model[0], model[1], scratch[1], M)
+    dims = flex.dims
+    body_kinematics(q, v, model.w_mask, scratch.r, scratch.R, scratch.vel, scratch.w,
+                    scratch.wc)
+    flexk.mass_matrix(q, dims[0], dims[1], flex.body, flex.qoff, flex.order, flex.inv_ptr,
+                      flex.inv, flex.kg_ptr, flex.kg, model.mass, model.J, scratch.R, M)
 
 
 def _no_flex_inertia(q, a, out, offset, h):  # pragma: no cover - compiled only

@@ -8,12 +8,14 @@ between models. Here the arrays are declared once, in groups (`Layout`), as a ne
 type that is the same for every model; `pack` writes that tuple's native representation (data
 pointer, shape and strides of each array, no reference counts) into one int64 array, the
 handle, which keeps the arrays alive. Compiled code reads group ``k`` with `group(handle, k)`:
-one load, no copy, writes go to the System's own arrays.
+one load, no copy, writes go to the System's own arrays. A group is a named tuple (one class
+per group, `Layout.records`), so kernels read ``model.keep_rows``, not ``model[12]``.
 
 Only C-contiguous arrays of the declared dtype and dimension are packed; a scratch array
 that is written by the kernels is never copied (a copy would not be seen by Python).
 """
 
+import collections
 import ctypes
 
 import numpy as np
@@ -25,16 +27,31 @@ _DTYPES = {"f8": (np.float64, types.float64), "i8": (np.int64, types.int64),
            "b1": (np.bool_, types.boolean)}
 
 
+def _class_name(gname):
+    return "".join(part.title() for part in gname.split("_")) + "Arrays"
+
+
 class Layout:
     """Groups of named arrays, each ``(name, dtype code, ndim)``; its numba type is the tuple
-    of tuples of C-contiguous arrays in that order."""
+    of named tuples of C-contiguous arrays in that order.
 
-    def __init__(self, groups):
+    ``module`` is the module that defines the layout: each group's named-tuple class (in
+    `records`, named after the group: "spring_damper" → ``SpringDamperArrays``) must be
+    bound there under its name, so that numba's disk cache can refer to it.
+    """
+
+    def __init__(self, groups, module):
         self.groups = tuple((gname, tuple(fields)) for gname, fields in groups)
         self.index = {gname: k for k, (gname, _) in enumerate(self.groups)}
+        self.records = {}
+        for gname, fields in self.groups:
+            cls = collections.namedtuple(_class_name(gname), [name for name, _, _ in fields],
+                                         module=module)
+            self.records[cls.__name__] = cls
         self.numba_type = types.Tuple([
-            types.Tuple([types.Array(_DTYPES[code][1], ndim, "C") for _, code, ndim in fields])
-            for _, fields in self.groups])
+            types.NamedTuple([types.Array(_DTYPES[code][1], ndim, "C")
+                              for _, code, ndim in fields], cls)
+            for (_, fields), cls in zip(self.groups, self.records.values())])
         # meminfo, parent, nitems, itemsize, data, shape, strides (numba's ArrayModel)
         self.n_words = sum(5 + 2 * ndim for _, fields in self.groups for _, _, ndim in fields)
 
@@ -83,7 +100,7 @@ def pack(layout, values, keep=()):
 
 def group_loader(layout):
     """The intrinsic ``group(handle, k)`` of ``layout``: group ``k`` (a compile-time integer)
-    as the tuple of arrays declared for it."""
+    as the named tuple of arrays declared for it."""
     struct_type = layout.numba_type
 
     @intrinsic

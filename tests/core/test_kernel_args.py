@@ -17,16 +17,18 @@ from fmbs.formulations import MultibodyDAE
 from fmbs.kernel_args import Layout, group_loader, pack
 
 LAYOUT = Layout([("a", [("x", "f8", 1), ("M", "f8", 2)]),
-                 ("b", [("i", "i8", 1), ("flag", "b1", 1), ("T", "f8", 3)])])
+                 ("b", [("i", "i8", 1), ("flag", "b1", 1), ("T", "f8", 3)])], module=__name__)
+globals().update(LAYOUT.records)
 _group = group_loader(LAYOUT)
 
 
 @njit
 def _read_and_write(h):
     x, M = _group(h, 0)
-    i, flag, T = _group(h, 1)
+    b = _group(h, 1)
     M[1, 2] = 7.0  # written through the handle
-    return x.sum() + M[0, 1] + i[2] + (1.0 if flag[1] else 0.0) + T[1, 0, 1] + T.shape[2]
+    return (x.sum() + M[0, 1] + b.i[2] + (1.0 if b.flag[1] else 0.0) + b.T[1, 0, 1]
+            + b.T.shape[2])
 
 
 def test_layout_is_numbas_data_model():
