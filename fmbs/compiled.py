@@ -186,7 +186,7 @@ def build_args(dae):
             s.fm_Phit, s.fm_Phir, s.marker_flex, s.marker_body_force, s._ms, s._mRe, s._Jl,
             s._r_f, s._R_f, s._fq, s._rates, np.zeros(s.nv))
     spring, bushing, stop, damper, applied, user = fams
-    callbacks = variant(s.n_flex > 0, s.user_rows)
+    callbacks = variant(s.n_flex > 0)
     u = _family(s, "user")
     return pack(LAYOUT, dict(
         model=model, spring_damper=spring, bushing=bushing, bump_stop=stop,
@@ -205,11 +205,11 @@ def _rigid_mass(s):
 
 
 @njit(cache=True)
-def _evaluate(t, q, v, lam_full, h, flex, rows):
+def _evaluate(t, q, v, lam_full, h, flex):
     """Kinematics, constraint rows and generalised forces into the scratch arrays; the
-    generalised force vector (nv,) ends in the flex group's ``fgen``. ``flex`` and ``rows``
-    are None for systems without flexible bodies and without user constraint rows: numba
-    then prunes those branches before typing, and their kernels are never compiled."""
+    generalised force vector (nv,) ends in the flex group's ``fgen``. ``flex`` is None for
+    systems without flexible bodies: numba then prunes those branches before typing, and their
+    kernels are never compiled for a rigid system."""
     (mass, J, gravity, mb, ms0, mR0, kind, mi, mj, ai, bj, drv, keep, tb, tc, tfp, th, w_mask,
      spin_body, spin_axis, row_fun, uparams, constraint_addr) = _group(h, G_MODEL)
     (r, R, vel, w, wc, P, A, S, V, W, phi, G, phit, gamma, fvals, f, _, _,
@@ -231,12 +231,8 @@ def _evaluate(t, q, v, lam_full, h, flex, rows):
     flexk.pseudo_bodies(nb, fm_marker, fm_body, fb_body, r, R, P, r_f, R_f)
     if fvals.shape[0] > 0:
         _eval_table(tb, tc, tfp, th, t, fvals)
-    if rows is not None:
-        evaluate_rows(kind, mi, mj, ai, bj, drv, mb, P, A, S, V, W, R, w_mask, fvals, phi, G,
-                      phit, gamma, t, constraint_addr, row_fun, uparams)
-    else:
-        evaluate_rows(kind, mi, mj, ai, bj, drv, mb, P, A, S, V, W, R, w_mask, fvals, phi, G,
-                      phit, gamma, t, None, row_fun, uparams)
+    evaluate_rows(kind, mi, mj, ai, bj, drv, mb, P, A, S, V, W, R, w_mask, fvals, phi, G, phit,
+                  gamma, t, constraint_addr, row_fun, uparams)
     if flex is not None and fm_marker.size > 0:
         flexk.constraint_columns(kind.size, mi, mj, marker_flex, mb, fm_body, fb_qoff, Phit,
                                  Phir, Jl, R, S, W, w, rates, nv_rigid, G, gamma)
@@ -543,26 +539,17 @@ def project_jit(t, y, yp, args):
 
 
 # ------------------------------------------------------------------ variants
-# `_evaluate` is compiled once per kind of system (with or without flexible bodies and user
-# constraint rows), so that a rigid system never compiles the floating-frame kernels and one
-# without user constraints not the user-row terms; the flexible inertia terms of the residual
-# and the iteration matrix likewise. The variants are C callbacks whose addresses are in the
-# handle: the residual, Jacobian, projection and event kernels above are compiled once for
+# `_evaluate` is compiled once per kind of system (with or without flexible bodies), so that a
+# rigid system never compiles the floating-frame kernels; the flexible inertia terms of the
+# residual and the iteration matrix likewise. The variants are C callbacks whose addresses are
+# in the handle: the residual, Jacobian, projection and event kernels above are compiled once for
 # every kind of system, and call them through their address.
 def _evaluate_rigid(t, q, v, lam_full, h):
-    _evaluate(t, q, v, lam_full, h, None, None)
-
-
-def _evaluate_rigid_rows(t, q, v, lam_full, h):
-    _evaluate(t, q, v, lam_full, h, None, True)
+    _evaluate(t, q, v, lam_full, h, None)
 
 
 def _evaluate_flexible(t, q, v, lam_full, h):
-    _evaluate(t, q, v, lam_full, h, True, None)
-
-
-def _evaluate_flexible_rows(t, q, v, lam_full, h):
-    _evaluate(t, q, v, lam_full, h, True, True)
+    _evaluate(t, q, v, lam_full, h, True)
 
 
 def _flex_inertia(q, a, out, offset, h):
@@ -595,8 +582,6 @@ def _no_flex_mass_matrix(q, v, M, h):  # pragma: no cover - compiled only
     pass
 
 
-_EVALUATE = {(False, False): _evaluate_rigid, (False, True): _evaluate_rigid_rows,
-             (True, False): _evaluate_flexible, (True, True): _evaluate_flexible_rows}
 
 
 _VEC = numba.types.float64[::1]
@@ -617,11 +602,11 @@ def args_type():
 
 
 @functools.cache
-def variant(flexible, user_rows):
+def variant(flexible):
     """(evaluate, flexible inertia, flexible mass matrix) C callbacks for systems with or
-    without flexible bodies and user constraint rows; compiled on first use and cached on
-    disk."""
-    evaluate = cfunc(EVALUATE_SIGNATURE, cache=True)(_EVALUATE[(flexible, user_rows)])
+    without flexible bodies; compiled on first use and cached on disk."""
+    evaluate = cfunc(EVALUATE_SIGNATURE, cache=True)(
+        _evaluate_flexible if flexible else _evaluate_rigid)
     inertia = cfunc(INERTIA_SIGNATURE, cache=True)(
         _flex_inertia if flexible else _no_flex_inertia)
     mass = cfunc(MASS_SIGNATURE, cache=True)(

@@ -131,7 +131,6 @@ class System:
         # user constraint rows (joints/user.py): function index per row (−1: none), params
         self.ufuns = ()  # C callbacks of the user constraints, kept for constraint_addr
         self.constraint_addr = np.zeros(0, dtype=np.int64)
-        self.user_rows = False  # any user constraint rows (their kernels compile only then)
         self.row_fun = np.full(self.n_rows_full, -1, dtype=np.int64)
         self.uparams = np.zeros((self.n_rows_full, 1))
         # switched elements for the compiled event kernel (fmbs/switching.py sets them)
@@ -276,7 +275,7 @@ class System:
         args = (self.row_kind, self.row_mi, self.row_mj, self.row_ai, self.row_bj,
                 self.row_drv, self.marker_body, self._mP, self._mA, self._mS, self._mV,
                 self._mW, self._R, self.w_mask, self._fvals, self._phi, self._G, self._phit,
-                self._gamma, float(t), self.constraint_addr if self.user_rows else None,
+                self._gamma, float(t), self.constraint_addr,
                 self.row_fun, self.uparams)
         evaluate_rows(*args)
         if self.fm_marker.size:
@@ -607,7 +606,6 @@ def build_system(model, *, assemble=True, keep=(), tol=1e-10, move_tol=1e-6):
     if ufuns:
         system.ufuns = tuple(c_callback(f) for f in ufuns)
         system.constraint_addr = addresses(system.ufuns)
-        system.user_rows = True
         width = max(p.size for p in uparams.values()) or 1
         system.uparams = np.zeros((len(kind), width))
         for row, k in row_fun.items():

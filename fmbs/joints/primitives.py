@@ -104,8 +104,7 @@ def evaluate_rows(kind, mi, mj, ai, bj, drv, marker_body, P, A, S, V, W, R, w_ma
     ``kind, mi, mj, ai, bj, drv`` are per-row arrays (marker indices, axis numbers 0/1/2 of
     marker i and j, driver index into ``fvals`` (n_drv × 3: f, f', f'') or −1); USER rows
     call the user constraint at ``constraint_addr[row_fun[row]]`` (callbacks.addresses) with
-    their parameters ``uparams[row]`` at time t (``constraint_addr`` is None for a system
-    without user rows, so that their code is not compiled).
+    their parameters ``uparams[row]`` at time t.
     """
     G[:, :] = 0.0
     zero = (0.0, 0.0, 0.0)
@@ -149,10 +148,9 @@ def evaluate_rows(kind, mi, mj, ai, bj, drv, marker_body, P, A, S, V, W, R, w_ma
             acc_d = sub(cross(w_j, cross(w_j, s_j)), cross(w_i, cross(w_i, s_i)))
             gamma[row] = -(dot(cross(w_i, wa), d) + 2.0 * dot(wa, dd) + dot(a, acc_d)) + fdd
         elif k == USER:
-            if constraint_addr is not None:  # None: no user rows (pruned by numba)
-                fun = constraint_at(constraint_addr[row_fun[row]])
-                _user_row(G, phi, phit, gamma, row, fun, t, i, j, b_i, b_j, uparams[row], P, A,
-                          S, V, W, w_i, w_j, R, w_mask)
+            fun = constraint_at(constraint_addr[row_fun[row]])
+            _user_row(G, phi, phit, gamma, row, fun, t, i, j, b_i, b_j, uparams[row], P, A, S,
+                      V, W, w_i, w_j, R, w_mask)
         else:  # ANGLE about z_i: sin(θ − f) = s cos f − c sin f, s = y_i·x_j, c = x_i·x_j
             xi = col3(A, i, 0)
             yi = col3(A, i, 1)

@@ -124,3 +124,33 @@ def test_the_second_process_compiles_what_a_run_uses():
     rigid, _ = _models()
     fmbs.simulate(rigid.finalize(), 0.01)
     assert warmup.solver_side_cached() is True
+
+
+def _compiled_signatures():
+    """Number of compiled signatures of every numba kernel of fmbs and wheelrail loaded."""
+    import sys
+
+    from numba.core.registry import CPUDispatcher
+
+    counts = {}
+    for name, module in list(sys.modules.items()):
+        if module is None or not name.startswith(("fmbs", "wheelrail")):
+            continue
+        for attr, obj in vars(module).items():
+            if isinstance(obj, CPUDispatcher):
+                counts[f"{name}.{attr}"] = len(obj.signatures)
+    return counts
+
+
+def test_a_second_model_compiles_no_kernel_again():
+    """After a model without user functions has run, one with a user force and a user
+    constraint compiles no kernel a second time (benchmarks/compile_once.py measures the same
+    from a cold cache): kernels it needs first (its user-row terms) compile once, nothing that
+    the first model compiled gets another signature."""
+    rigid, user = _models()
+    fmbs.simulate(rigid.finalize(), 0.01)
+    before = _compiled_signatures()
+    fmbs.simulate(user.finalize(), 0.01)
+    after = _compiled_signatures()
+    again = {k: (before[k], n) for k, n in after.items() if before.get(k, 0) > 0 and n > before[k]}
+    assert again == {}
