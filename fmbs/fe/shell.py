@@ -76,8 +76,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .base import NODAL_DOFS, ElementGroup
 from .material import IsotropicMaterial
-from .mesh import NODAL_DOFS, ElementGroup
 
 __all__ = ["ShellGroup", "shell_frames"]
 

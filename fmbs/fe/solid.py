@@ -67,8 +67,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import roots_jacobi
 
+from .base import NODAL_DOFS, ElementBlock, ElementGroup, Mesh
 from .material import IsotropicMaterial
-from .mesh import NODAL_DOFS, ElementBlock, ElementGroup, Mesh
 
 __all__ = ["FORMULATIONS", "HEX8_NODES", "SolidGroup", "box_mesh", "elasticity_matrix",
            "hex8_shape", "tet10_shape"]

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .mesh import NODAL_DOFS, ElementGroup
+from .base import NODAL_DOFS, ElementGroup
 
 __all__ = ["SpringGroup"]
 
