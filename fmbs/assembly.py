@@ -20,8 +20,7 @@ import warnings
 import numpy as np
 
 from .joints.primitives import DOT1
-from .model import initial_body_state
-from .rotations import quaternion_from_rotation_vector, quaternion_multiply
+from .rotations import quaternion_from_matrix, quaternion_from_rotation_vector, quaternion_multiply
 
 MAX_ITERATIONS = 100
 REDUNDANCY_TOL = 1e-8
@@ -256,6 +255,16 @@ def body_moves(system, bodies, q, move_tol):
         if dr > move_tol or angle > move_tol:
             out.append((body.name, dr, float(np.degrees(angle))))
     return out
+
+
+def initial_body_state(body):
+    """(r_W of the CoM, quaternion, v_W of the CoM, w_B) from the user's body-frame data."""
+    R = body.orientation
+    c_W = R @ body.com
+    r = body.position + c_W
+    v = body.velocity + np.cross(body.angular_velocity, c_W)
+    w_B = R.T @ body.angular_velocity
+    return r, quaternion_from_matrix(R), v, w_B
 
 
 def assemble_initial_state(system, bodies, keep, tol=1e-10, move_tol=1e-6):

@@ -17,7 +17,9 @@ import numba
 import numpy as np
 from numba import cfunc, njit
 
+from .bodies import body_kinematics, inertial_forces, kinematic_rates
 from .callbacks import function_at
+from .dae_residual import _assemble
 from .flexible import kernels as flexk
 from .forces.applied import _applied_jit
 from .forces.bilinear_damper import _bilinear_damper_jit
@@ -26,11 +28,9 @@ from .forces.bushing import _bushing_jit, relative_frame_coordinates
 from .forces.friction import DELTA_MAX, STATE, STRIBECK_ZONE, friction_capacity, microslip
 from .forces.spring_damper import _spring_damper_jit
 from .forces.user import _user_jit
-from .formulations import _assemble
 from .joints.primitives import evaluate_rows, marker_states
 from .kernel_args import Layout, group_loader, pack
 from .rotations import quaternion_from_rotation_vector, quaternion_multiply, quaternion_rate_matrix
-from .system import body_kinematics, inertial_forces, kinematic_rates
 from .timefn import _eval_table
 
 I64 = np.int64

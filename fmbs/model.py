@@ -17,10 +17,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import timefn
+from . import timefn, warmup
 from .checks import flag, real, real_array, time_value
 from .joints.library import JOINT_COORDINATES, JOINT_ROWS
-from .rotations import quaternion_from_matrix, rotation_matrix
+from .rotations import rotation_matrix
+from .system import build_system
 
 
 def _vector(value, where, label):
@@ -285,6 +286,8 @@ class Model:
                           invariants="full", geometric_stiffening=False, free=False):
         """Add a flexible body from a ``fmbs.flexible.FlexibleBodyData``; ``position`` and
         ``orientation`` place the FE frame in the world (see ``FlexibleBody``)."""
+        # deferred, not a cycle: flexible.data loads fe/ and scipy.sparse.linalg (0.4-0.6 s),
+        # which a rigid model never needs
         from .flexible.data import FlexibleBodyData
         from .flexible.kernels import ORDERS
 
@@ -579,20 +582,7 @@ class Model:
         ``system.assembly_moves`` as (name, translation [m], rotation [deg]) and in an
         ``fmbs.assembly.AssemblyWarning`` (see assembly.py).
         """
-        from . import warmup
-        from .system import build_system
-
         for label, x in (("tol", tol), ("move_tol", move_tol)):
             real(f"model '{self.name}' finalize", label, x, positive=True)
         warmup.start()  # on a cold kernel cache: the solver's kernels on a second core
         return build_system(self, assemble=assemble, keep=keep, tol=tol, move_tol=move_tol)
-
-
-def initial_body_state(body):
-    """(r_W of the CoM, quaternion, v_W of the CoM, w_B) from the user's body-frame data."""
-    R = body.orientation
-    c_W = R @ body.com
-    r = body.position + c_W
-    v = body.velocity + np.cross(body.angular_velocity, c_W)
-    w_B = R.T @ body.angular_velocity
-    return r, quaternion_from_matrix(R), v, w_B

@@ -12,7 +12,8 @@ affected joints are listed in ``Results.info["non_unique_reactions"]``.
 import numpy as np
 from numba import njit
 
-from . import energy
+from . import compiled, energy
+from .formulations import MultibodyDAE
 from .joints.library import JOINT_COORDINATES
 from .results import ChannelSpec
 from .rotations import quaternion_from_rotation_vector, quaternion_multiply
@@ -186,9 +187,6 @@ class OutputRecorder:
         self._angles = {}
         self._compiled_args = None
         if system.q0 is not None:
-            from . import compiled
-            from .formulations import MultibodyDAE
-
             self._compiled_args = compiled.build_args(MultibodyDAE(system, "index1"))
             self._evaluate_system = compiled.entry_point(
                 compiled.evaluate_system, 0.0, system.q0, system.v0,

@@ -15,6 +15,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from . import compiled as kernels
 from . import warmup
 from .forces.friction import self_locking_message, zone_tolerance_warnings
 from .formulations import MultibodyDAE
@@ -222,8 +223,6 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, q0, 
         elif compiled:
             # the whole run in machine code: residual, Jacobian and projection are the fused
             # kernels of compiled.py, the BDF is integrate/bdf_jit.py (same steps as BDF)
-            from . import compiled as kernels
-
             sol = solve_dae_jit(kernels.residual_jit, (t0, t_end), y0, yp0, args=dae.args,
                                 jac=kernels.jacobian_jit,
                                 project=kernels.project_jit if formulation == "index1" else None,
@@ -329,8 +328,6 @@ def _integrate_switched(switches, system, formulation, dae_options, t0, t_end, q
                             project=dae.project if formulation == "index1" else None,
                             **common)
         else:  # the switch events in machine code (compiled.switch_watch_jit)
-            from . import compiled as kernels
-
             switches.update_codes()
             sol = solve_dae_jit(kernels.residual_jit, (t, t_seg), y0, yp0, args=dae.args,
                                 jac=kernels.jacobian_jit,

@@ -32,7 +32,9 @@ import numpy as np
 from scipy.linalg import eigh, null_space
 
 from .assembly import AssemblyWarning, apply_increment
+from .forces import FAMILIES
 from .forces.friction import STATE
+from .model import ForceElement, Marker
 from .outputs import OutputRecorder
 
 MAX_ITERATIONS = 100
@@ -246,9 +248,6 @@ def _damped_model(model, gamma):
     """A shallow copy of ``model`` with grounded translational dampers c = m γ / 3 at the CoM
     and at two points a radius of gyration from it along the body x and y axes: every rigid
     motion dissipates, F·v = −c |v_p|² ≤ 0 at each point."""
-    from .forces import FAMILIES
-    from .model import ForceElement, Marker
-
     damped = copy.copy(model)
     damped.forces = dict(model.forces)
     for body in model.bodies.values():

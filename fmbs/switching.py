@@ -37,6 +37,7 @@ naming the element.
 import numpy as np
 
 from .assembly import assemble_positions, project_velocities
+from .compiled import SW_CLOSED, SW_FAST, SW_MICRO, SW_OPEN, SW_SLIP, SW_STICK, SW_ZONE
 from .forces.bushing import relative_frame_coordinates
 from .forces.friction import (
     ANCHOR,
@@ -109,8 +110,6 @@ class Switches:
 
     def update_codes(self):
         """``codes`` of the current states (see ``compiled.switch_watch_jit``)."""
-        from .compiled import SW_CLOSED, SW_FAST, SW_MICRO, SW_OPEN, SW_SLIP, SW_STICK, SW_ZONE
-
         for k, it in enumerate(self.items):
             if it["type"] == "contact":
                 self.codes[k] = SW_CLOSED if it["closed"] else SW_OPEN

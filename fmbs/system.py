@@ -25,75 +25,19 @@ The ``System`` never stores state: every method takes (t, q, v, λ) explicitly.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from . import timefn
+from .assembly import assemble_initial_state
+from .bodies import body_kinematics, inertial_forces, kinematic_rates
 from .callbacks import addresses
 from .flexible import kernels as flexk
 from .forces import FAMILIES
 from .joints.library import DRIVER_KINDS, JOINT_ROWS
 from .joints.primitives import ANGLE, DOT2, KIND_NAMES, USER, evaluate_rows, marker_states
 from .joints.user import c_callback
-from .rotations import quaternion_rate_matrix, rotation_matrix
-from .vec3 import matvec, row3
+from .rotations import rotation_matrix
 
 TRIANGLE_TOL = 1e-9  # relative tolerance of the inertia triangle inequality
-
-
-@njit(cache=True)
-def body_kinematics(q, v, w_mask, r, R, vel, w_B, w_C):
-    """Unpack q, v of all bodies into r (nb×3), R (nb×3×3), vel (nb×3), the angular velocity
-    w_B (nb×3) and that of the frame the markers are fixed in, w_C = w_B·w_mask (the spin
-    removed for rotors)."""
-    nb = r.shape[0]
-    for b in range(nb):  # element loops: array assignments would compile numba's shape checks
-        Rb = rotation_matrix(q[7 * b + 3:7 * b + 7])
-        for k in range(3):
-            r[b, k] = q[7 * b + k]
-            vel[b, k] = v[6 * b + k]
-            w_B[b, k] = v[6 * b + 3 + k]
-            w_C[b, k] = w_B[b, k] * w_mask[b, k]
-            for c in range(3):
-                R[b, k, c] = Rb[k, c]
-
-
-@njit(cache=True)
-def inertial_forces(mass, J, gravity, w_B, w_C, f):
-    """Gravity m g and gyroscopic torque −w_C×(J w_B) of every body into f (nb×6)."""
-    for b in range(mass.size):
-        for k in range(3):
-            f[b, k] += mass[b] * gravity[k]
-        Jw = matvec(J, b, row3(w_B, b))
-        w = row3(w_C, b)
-        f[b, 3] -= w[1] * Jw[2] - w[2] * Jw[1]
-        f[b, 4] -= w[2] * Jw[0] - w[0] * Jw[2]
-        f[b, 5] -= w[0] * Jw[1] - w[1] * Jw[0]
-
-
-@njit(cache=True)
-def kinematic_rates(q, v, w_mask, spin_body, spin_axis, out):
-    """out = H(q) v: ṙ = v, ė = ½ L(e) w_C for every body, φ̇ = ω_a for every rotor."""
-    nb = w_mask.shape[0]
-    for b in range(nb):
-        for k in range(3):
-            out[7 * b + k] = v[6 * b + k]
-        L = quaternion_rate_matrix(q[7 * b + 3:7 * b + 7])
-        w0 = v[6 * b + 3] * w_mask[b, 0]
-        w1 = v[6 * b + 4] * w_mask[b, 1]
-        w2 = v[6 * b + 5] * w_mask[b, 2]
-        for k in range(4):
-            out[7 * b + 3 + k] = 0.5 * (L[k, 0] * w0 + L[k, 1] * w1 + L[k, 2] * w2)
-    for i in range(spin_body.size):
-        out[7 * nb + i] = v[6 * spin_body[i] + 3 + spin_axis[i]]
-
-
-@njit(cache=True)
-def mass_times(mass, J, a, out):
-    """out = M a for the block-diagonal mass matrix."""
-    for b in range(mass.size):
-        for k in range(3):
-            out[6 * b + k] = mass[b] * a[6 * b + k]
-        out[6 * b + 3:6 * b + 6] = J[b] @ a[6 * b + 3:6 * b + 6]
 
 
 class System:
@@ -167,10 +111,8 @@ class System:
     # ---------------------------------------------------------------- flexible bodies
     def _setup_flexible(self, bodies, marker_objects):
         """Arrays of the flexible bodies and of the markers on them (flexible/kernels.py)."""
-        from .model import FlexibleBody
-
         nb = self.n_bodies
-        flex = [(k, b) for k, b in enumerate(bodies) if isinstance(b, FlexibleBody)]
+        flex = [(k, b) for k, b in enumerate(bodies) if hasattr(b, "data")]  # FlexibleBody
         self.nq_rigid = 7 * nb + self.spin_body.size
         self.nv_rigid = 6 * nb
         self.flex_body = np.array([k for k, _ in flex], dtype=np.int64)
@@ -479,8 +421,6 @@ def _check_connected(model):
 
 def build_system(model, *, assemble=True, keep=(), tol=1e-10, move_tol=1e-6):
     """Check ``model`` and compile it; see ``Model.finalize``."""
-    from .assembly import assemble_initial_state
-
     if not model.bodies:
         raise ValueError(f"model '{model.name}' has no bodies.")
     bodies = list(model.bodies.values())

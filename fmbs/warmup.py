@@ -26,6 +26,9 @@ import sys
 import threading
 from pathlib import Path
 
+from . import compiled
+from .integrate import bdf_jit
+
 #: compile time of the first run of the demo job on the reference machine (2 cores), s
 EXPECTED_FIRST_RUN_S = 30
 NOTICE = ("fmbs: compiling kernels (first run after installation only, about {} s on two "
@@ -39,9 +42,6 @@ def _solver_kernels():
     """(dispatcher, signature) of the solver side (the same for every system): those every
     run needs (the loop, the residual and the Jacobian), then the others."""
     from numba import types
-
-    from . import compiled
-    from .integrate import bdf_jit
 
     args_t = compiled.args_type()
     fun_t, jac_t, project_t, watch_t = bdf_jit.function_types(args_t)
@@ -135,9 +135,6 @@ def compile_solver_side(report=None):
     """Compile the solver side into the disk cache (what the background process does): the
     loop, residual and Jacobian first, then ``report()``, then the projection, event and
     evaluation kernels."""
-    from . import compiled
-    from .integrate import bdf_jit
-
     args_t, _, others = _solver_kernels()
     bdf_jit.precompile(args_t, compiled.residual_jit, compiled.jacobian_jit)
     if report is not None:

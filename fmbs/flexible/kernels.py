@@ -370,7 +370,7 @@ def body_forces(q, v, nq_rigid, nv_rigid, fb_body, fb_qoff, fb_order, fb_inv_ptr
 def mass_increment(q, a, nq_rigid, nv_rigid, fb_body, fb_qoff, fb_order, fb_inv_ptr, inv_flat,
                    fb_kg_ptr, kg_flat, mass, J, R, out, o_dyn):
     """out[o_dyn + ...] += (M(q) − M_rigid) a for every flexible body (M_rigid = diag(m, J0),
-    which formulations._assemble applies), plus the acceleration part of geometric
+    which dae_residual._assemble applies), plus the acceleration part of geometric
     stiffening."""
     for fb in range(fb_body.size):
         b = fb_body[fb]
