@@ -6,7 +6,7 @@ and the DAE assembly of formulations.py) from ``args``: the System's arrays behi
 handle, an int64 array (kernel_args.py, groups of `LAYOUT`), which also holds the addresses of
 the C callbacks of its user forces and user constraints (callbacks.py). The type of ``args`` is
 therefore the same for every model, so these kernels and the compiled integrator
-(``integrate.bdf_jit``) that calls them are compiled once per installation and cached on disk,
+(``integrate.bdf``) that calls them are compiled once per installation and cached on disk,
 not once per model, and a call from Python unboxes one array. Called from Python they replace a
 dozen kernel dispatches; passed to the compiled integrator the whole run stays in machine code.
 """

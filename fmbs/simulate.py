@@ -19,7 +19,7 @@ from . import compiled as kernels
 from . import warmup
 from .forces.friction import self_locking_message, zone_tolerance_warnings
 from .formulations import MultibodyDAE
-from .integrate import Event, solve_dae, solve_dae_jit
+from .integrate import Event, solve_dae_jit
 from .recording import Recording
 from .switching import Switches
 
@@ -220,21 +220,18 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, q0, 
             if t_eval is None:
                 store(t0, y0, yp0)
             sol = _failed_at_start(jam)
-        elif compiled:
-            # the whole run in machine code: residual, Jacobian and projection are the fused
-            # kernels of compiled.py, the BDF is integrate/bdf_jit.py (same steps as BDF)
+        else:
+            # residual, Jacobian and projection are the fused kernels of compiled.py, the BDF
+            # is integrate/bdf.py; the user's Python events are evaluated after every step
             sol = solve_dae_jit(kernels.residual_jit, (t0, t_end), y0, yp0, args=dae.args,
                                 jac=kernels.jacobian_jit,
                                 project=kernels.project_jit if formulation == "index1" else None,
-                                chunk_steps=200 if progress else 2000, **options)
+                                events=dae_events, chunk_steps=200 if progress else 2000,
+                                **options)
             dae.n_jacobians = sol.stats["njev"]
             dae.nfev_jacobian = sol.stats["njev"] * dae.residuals_per_jacobian()
             if formulation == "index1":
                 dae.n_projections = sol.stats["n_steps"]
-        else:
-            sol = solve_dae(dae.residual, (t0, t_end), y0, yp0, events=dae_events,
-                            jac=dae.jacobian,
-                            project=dae.project if formulation == "index1" else None, **options)
         if not sol.success and jam is None and len(sol.t):  # why Newton failed, if it is this
             sol.message = self_locking_message(system, sol.t[-1],
                                                *dae.unpack(sol.y[-1])[:2]) or sol.message
@@ -247,7 +244,7 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, q0, 
 def _failed_at_start(message):
     """The result of a run that could not start (the solvers' result attributes)."""
     return SimpleNamespace(success=False, status="failed", message=message, t=np.zeros(0),
-                           t_events=[], stats={"n_steps": 0, "n_rejected": 0})
+                           t_events=[], event_index=-1, stats={"n_steps": 0, "n_rejected": 0})
 
 
 def _integrate_switched(switches, system, formulation, dae_options, t0, t_end, q, v, events,
@@ -322,19 +319,18 @@ def _integrate_switched(switches, system, formulation, dae_options, t0, t_end, q
                       max_order=options["max_order"], first_step=options["first_step"],
                       component_names=dae.component_names(), t_eval=seg_eval,
                       callback=callback)
-        if events:  # the user's Python events: the Python BDF loop
-            sol = solve_dae(dae.residual, (t, t_seg), y0, yp0, events=seg_events,
-                            jac=dae.jacobian,
-                            project=dae.project if formulation == "index1" else None,
-                            **common)
+        project = kernels.project_jit if formulation == "index1" else None
+        if events:  # the user's Python events, and the switch events with them in Python
+            sol = solve_dae_jit(kernels.residual_jit, (t, t_seg), y0, yp0, args=dae.args,
+                                jac=kernels.jacobian_jit, project=project, events=seg_events,
+                                **common)
         else:  # the switch events in machine code (compiled.switch_watch_jit)
             switches.update_codes()
             sol = solve_dae_jit(kernels.residual_jit, (t, t_seg), y0, yp0, args=dae.args,
-                                jac=kernels.jacobian_jit,
-                                project=kernels.project_jit if formulation == "index1"
-                                else None, watch=kernels.switch_watch_jit,
+                                jac=kernels.jacobian_jit, project=project,
+                                watch=kernels.switch_watch_jit,
                                 watch_directions=np.full(n_switch, -1), **common)
-            dae.n_projections = sol.stats["n_steps"] if formulation == "index1" else 0
+        dae.n_projections = sol.stats["n_steps"] if formulation == "index1" else 0
         for key, val in sol.stats.items():
             stats[key] = stats.get(key, 0) + val
         stats["n_projections"] = stats.get("n_projections", 0) + dae.n_projections
@@ -345,8 +341,8 @@ def _integrate_switched(switches, system, formulation, dae_options, t0, t_end, q
                 k = i - n_switch
                 user_t_events[k].extend(te.tolist())
                 user_counts[k] += te.size
-        if sol.success and sol.message.startswith("Terminal event"):
-            fired = int(sol.message.split()[2])
+        if sol.success and sol.event_index >= 0:
+            fired = sol.event_index
         elif not sol.success and len(sol.t):  # why Newton failed, if it is this
             sol.message = self_locking_message(system, sol.t[-1],
                                                *dae.unpack(sol.y[-1])[:2]) or sol.message

@@ -6,7 +6,7 @@ has two independent sets to compile:
 
 - the model side: kinematics, constraint rows, force elements and the evaluation of the
   system's kind (compiled.variant), which ``finalize``, statics and the first residual need;
-- the solver side: the compiled BDF loop (integrate/bdf_jit.py) and the residual, Jacobian,
+- the solver side: the compiled BDF loop (integrate/bdf.py) and the residual, Jacobian,
   projection and event kernels (compiled.py), whose arguments have one type for every model
   (compiled.args_type), so they can be compiled without one.
 
@@ -27,7 +27,7 @@ import threading
 from pathlib import Path
 
 from . import compiled
-from .integrate import bdf_jit
+from .integrate import stepper
 
 #: compile time of the first run of the demo job on the reference machine (2 cores), s
 EXPECTED_FIRST_RUN_S = 30
@@ -44,9 +44,9 @@ def _solver_kernels():
     from numba import types
 
     args_t = compiled.args_type()
-    fun_t, jac_t, project_t, watch_t = bdf_jit.function_types(args_t)
+    fun_t, jac_t, project_t, watch_t = stepper.function_types(args_t)
     vec = types.float64[::1]
-    needed = [(bdf_jit.loop_dispatcher(), bdf_jit.driver_signature(args_t).args),
+    needed = [(stepper.loop_dispatcher(), stepper.driver_signature(args_t).args),
               (compiled.residual_jit, fun_t.signature.args),
               (compiled.jacobian_jit, jac_t.signature.args)]
     others = [(compiled.project_jit, project_t.signature.args),
@@ -136,10 +136,10 @@ def compile_solver_side(report=None):
     loop, residual and Jacobian first, then ``report()``, then the projection, event and
     evaluation kernels."""
     args_t, _, others = _solver_kernels()
-    bdf_jit.precompile(args_t, compiled.residual_jit, compiled.jacobian_jit)
+    stepper.precompile(args_t, compiled.residual_jit, compiled.jacobian_jit)
     if report is not None:
         report()
-    bdf_jit.precompile(args_t, compiled.residual_jit, compiled.jacobian_jit,
+    stepper.precompile(args_t, compiled.residual_jit, compiled.jacobian_jit,
                        compiled.project_jit, compiled.switch_watch_jit)
     for dispatcher, signature in others:
         dispatcher.compile(signature)

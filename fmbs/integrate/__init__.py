@@ -1,15 +1,15 @@
-"""Integrators for fully implicit DAEs ``F(t, y, y') = 0``.
+"""Integrator for fully implicit DAEs ``F(t, y, y') = 0``: one variable-order BDF.
 
-``solve_dae`` drives a solver class (``BDF``) over an interval, stores the
-output, locates ``Event`` zero crossings and streams points to a callback.
-``solve_dae_jit`` runs the same BDF compiled with numba for jitted residuals.
+The BDF is compiled (bdf.py) and stepped from Python by `BDF` (stepper.py). ``solve_dae``
+runs it over an interval with Python callables, ``solve_dae_jit`` with numba functions; both
+store the output, locate ``Event`` zero crossings and stream points to a callback. The
+iteration matrix is factored and solved through the linear-solver seam (linsolve.py).
 """
 
-from .base import DaeSolver, DenseOutput
-from .bdf import BDF
-from .bdf_jit import solve_dae_jit
 from .events import Event
-from .solve import DaeResult, solve_dae
+from .linsolve import DENSE_LU, LinearSolver
+from .solve import DaeResult, solve_dae, solve_dae_jit
+from .stepper import BDF, BdfDenseOutput
 
-__all__ = ["BDF", "DaeResult", "DaeSolver", "DenseOutput", "Event", "solve_dae",
-           "solve_dae_jit"]
+__all__ = ["BDF", "BdfDenseOutput", "DENSE_LU", "DaeResult", "Event", "LinearSolver",
+           "solve_dae", "solve_dae_jit"]

@@ -1,4 +1,4 @@
-"""Variable-order, variable-step BDF for fully implicit DAEs ``F(t, y, y') = 0``.
+"""Variable-order, variable-step BDF for fully implicit DAEs ``F(t, y, y') = 0``, compiled.
 
 The method is the quasi-constant step-size backward-difference formulation of
 Shampine and Reichelt [1]_ (also used by ``scipy.integrate.BDF``), applied to
@@ -12,8 +12,23 @@ grid. At ``t_{n+1} = t_n + h`` with order ``k`` (pure BDF, or NDF when asked)::
                                             c = h / alpha_k = 1 / cj
 
 and ``d`` solves ``F(t_{n+1}, y_pred + d, (psi + d) / c) = 0`` by a simplified
-Newton iteration with the iteration matrix ``J = dF/dy + cj dF/dyp``. The local
-error estimate is ``error_const[k] * d``.
+Newton iteration with the iteration matrix ``J = dF/dy + cj dF/dyp``, factored and
+solved through the linear-solver seam (linsolve.py). The local error estimate is
+``error_const[k] * d``; index-2 components have their estimate multiplied by ``h``
+(Hairer, Lubich & Roche [4]_).
+
+Compiled loop
+-------------
+`advance` steps until it has stored as many points as its output buffers hold, reached the
+end, failed or seen a watched function change sign. All of the solver's state lives in
+arrays that it updates in place and that the caller keeps between calls (stepper.py): the
+float state ``fs`` (`F_*`), the integer state ``st`` (`I_*`), the difference table ``D``,
+``y, yp``, the iteration matrix ``JT`` (column-major, then its factors) with the solver's
+work arrays, and the work rows ``wk``. A later call continues exactly where the last one
+stopped. ``fun``, ``jac``, ``project``, ``watch`` and the linear solver's pair enter as
+first-class function values of fixed types, so the loop is compiled once per type of
+``args`` and cached on disk. Its source, run by the Python interpreter (oracle.py), is the
+test oracle of the compiled code.
 
 References
 ----------
@@ -29,27 +44,10 @@ References
 """
 
 import numpy as np
+from numba import njit
 
-# LAPACK getrf/getrs directly instead of scipy.linalg.lu_factor/lu_solve (the
-# routines they wrap): measured 0.5-7 us per solve instead of 9-20 us for n = 3..180,
-# because the wrappers re-check finiteness and convert their arguments on every call.
-from scipy.linalg.lapack import dgetrf, dgetrs
-
-from .base import DaeSolver, DenseOutput
-from .common import (
-    EPS,
-    component_label,
-    fd_iteration_matrix,
-    nonfinite_kind,
-    select_initial_step,
-    validate_callable,
-    validate_error_scale,
-    validate_first_step,
-    validate_index2,
-    validate_int,
-    validate_positive,
-    validate_tol,
-)
+from .common import EPS, FD_MAX_REL_INCREMENT
+from .lapack import matmul, matvec_t, sumsq
 
 MAX_ORDER = 5
 #: Newton iterations per step attempt.
@@ -91,16 +89,49 @@ ERROR_FAILURES_TO_ORDER_ONE = 3
 #: NDF coefficients kappa of Shampine & Reichelt [1]; pure BDF uses zeros.
 NDF_KAPPA = np.array([0.0, -0.1850, -1 / 9, -0.0823, -0.0415, 0.0])
 
-NEWTON_CONVERGED = 0
-NEWTON_DIVERGED = 1
-NEWTON_NONFINITE = 2
+NEWTON_CONVERGED, NEWTON_DIVERGED, NEWTON_NONFINITE = 0, 1, 2
+
+# ------------------------------------------------------------------------ state layout
+# Float state ``fs``.
+F_T, F_T_OLD, F_H, F_H_NEXT, F_H_USED, F_CJ_LU, F_SS, F_SS_CJ = 0, 1, 2, 3, 4, 5, 6, 7
+F_T_BOUND, F_MAX_STEP, F_MIN_STEP, F_RTOL = 8, 9, 10, 11
+F_FAIL_T, F_FAIL_H, F_FAIL_MIN_STEP, F_R_T, F_R_H, F_R_VAL = 12, 13, 14, 15, 16, 17
+N_FSTATE = 18
+# Integer state ``st``. NFEV..NNF are consecutive: they are the counters stored per point.
+I_ORDER, I_ORDER_USED, I_N_EQUAL, I_LU_OK, I_JAC_CURRENT = 0, 1, 2, 3, 4
+I_NFEV, I_NJEV, I_NLU, I_NSTEPS, I_NETF, I_NNF = 5, 6, 7, 8, 9, 10
+I_STATUS, I_IEVAL, I_MAX_ORDER, I_MAX_STEPS, I_N_ACTIVE, I_USE_TEVAL = 11, 12, 13, 14, 15, 16
+I_FAIL_CODE, I_FAIL_COUNT, I_R_CODE, I_R_COMP, I_FIXED_STEP, I_FIXED_ORDER = (
+    17, 18, 19, 20, 21, 22)
+I_CALL_STEPS = 23   # accepted steps after which `advance` returns (0: no limit)
+N_ISTATE = 24
+N_COUNTERS = 6
+COUNTER_NAMES = ("nfev", "njev", "nlu", "n_steps", "n_error_test_failures",
+                 "n_newton_failures")
+
+RUNNING, FINISHED, FAILED = 0, 1, -1
+WATCHED = 2     # a watched function changed sign in its direction: the loop stopped there
+FAIL_NONE, FAIL_MIN_STEP, FAIL_NEWTON, FAIL_MAX_STEPS, FAIL_FIXED_STEP = 0, 1, 2, 3, 4
+# Reasons of a rejected step attempt (messages.reason_text).
+R_NONE, R_ERROR_TEST, R_JAC_NONFINITE, R_SINGULAR = 0, 1, 2, 3
+R_RES_NONFINITE, R_CORR_NONFINITE, R_DIVERGED = 4, 5, 6
+
+# Work rows of the (N_WORK, n) array ``wk``.
+W_Y_PRED, W_YP_PRED, W_SCALE, W_W_NEWTON, W_F0, W_F, W_DELTA, W_X = 0, 1, 2, 3, 4, 5, 6, 7
+W_Y_NEW, W_YP_NEW, W_ERR_W, W_D, W_H_FAC, W_Y_BEFORE = 8, 9, 10, 11, 12, 13
+W_Y_PERT, W_YP_PERT, W_FP, W_FD_DELTA, W_FD_SMALL = 14, 15, 16, 17, 18
+N_WORK = 19
+
+#: The compiled code freezes constants and functions of this module and of common.py; the
+#: disk cache of every function here is invalidated by their edits too (kernel_cache.py).
+_jit = njit(cache=True)
 
 
 def bdf_coefficients(ndf=False):
     """Coefficients ``gamma, alpha, error_const`` of the BDF/NDF family, index 0..MAX_ORDER+1.
 
     ``gamma_k = sum_{j=1}^{k} 1/j``, ``alpha_k = (1 - kappa_k) gamma_k`` and the
-    error constant ``kappa_k gamma_k + 1/(k+1)`` [1]_.
+    error constant ``kappa_k gamma_k + 1/(k+1)`` (Shampine & Reichelt [1]_).
     """
     kappa = np.zeros(MAX_ORDER + 2)
     if ndf:
@@ -111,6 +142,7 @@ def bdf_coefficients(ndf=False):
     return gamma, alpha, error_const
 
 
+@_jit
 def difference_operator(order):
     """Matrix ``P`` with ``P[l, j] = (-1)^j C(l, j)``: point values to backward differences.
 
@@ -126,543 +158,524 @@ def difference_operator(order):
     return P
 
 
-def newton_polynomial_values(order, s):
-    """``b_i(s_j) = prod_{m=0}^{i-1} (s_j + m) / (m + 1)`` for i = 0..order.
-
-    The backward-difference interpolant is ``y(t_n + s h) = sum_i b_i(s) D[i]``.
-    Returns an array of shape ``(len(s), order + 1)``.
-    """
-    s = np.asarray(s, dtype=float)[:, None]
-    m = np.arange(order)
-    B = np.ones((s.shape[0], order + 1))
-    B[:, 1:] = np.cumprod((s + m) / (m + 1), axis=1)
-    return B
-
-
-def change_D(D, order, factor, P):
+@_jit
+def change_D(D, order, factor):
     """Re-interpolate the difference table in place onto a grid of spacing ``factor * h``.
 
     The interpolant through the last ``order + 1`` points is evaluated at
-    ``t_n - j factor h`` and differenced again: ``D <- P B(factor) D`` [1]_.
+    ``t_n - j factor h`` and differenced again: ``D[:k+1] <- P B(factor) D[:k+1]`` with
+    ``B[i, m] = prod_{l<m} (l - i factor) / (l + 1)`` (Shampine & Reichelt [1]_).
     """
-    B = newton_polynomial_values(order, -factor * np.arange(order + 1))
-    D[:order + 1] = (P @ B) @ D[:order + 1]
+    k1 = order + 1
+    n = D.shape[1]
+    B = np.empty((k1, k1))
+    for i in range(k1):
+        s = -factor * i
+        B[i, 0] = 1.0
+        b = 1.0
+        for m in range(order):
+            b *= (s + m) / (m + 1)
+            B[i, m + 1] = b
+    PB = np.empty((k1, k1))
+    matmul(difference_operator(order), B, PB)
+    out = np.empty((k1, n))
+    matmul(PB, D[:k1], out)
+    D[:k1] = out
 
 
-def update_D(D, order, d, S):
+@_jit
+def update_D(D, order, d):
     """Shift the difference table after an accepted step of order ``order``.
 
     With ``d = nabla^{k+1} y_{n+1}`` the new differences follow from
-    ``nabla^j y_{n+1} = nabla^j y_n + nabla^{j+1} y_{n+1}``, i.e. the rows
-    ``0..k+1`` become suffix sums: ``D[:k+2] <- S D[:k+2]`` with the upper
-    triangular matrix of ones ``S`` (one product instead of k+1 row updates).
+    ``nabla^j y_{n+1} = nabla^j y_n + nabla^{j+1} y_{n+1}``: the rows ``0..k+1``
+    become suffix sums.
     """
-    D[order + 2] = d - D[order + 1]
-    D[order + 1] = d
-    D[:order + 2] = S @ D[:order + 2]
+    for j in range(D.shape[1]):
+        D[order + 2, j] = d[j] - D[order + 1, j]
+        D[order + 1, j] = d[j]
+        for i in range(order, -1, -1):
+            D[i, j] += D[i + 1, j]
 
 
-def solve_bdf_dae(fun, t_new, y_pred, yp_pred, cj, F0, lu_piv, weights, tol, ss, cj_ratio):
-    """Simplified Newton iteration for ``F(t_new, y_pred + d, yp_pred + cj d) = 0``.
+@_jit
+def predict(D, order, gamma, alpha, cj, y_pred, yp_pred):
+    """``y_pred = sum D[:k+1]``, ``yp_pred = cj sum_j gamma_j D[j] / alpha_k``."""
+    n = D.shape[1]
+    C = np.empty((2, order + 1))
+    C[0, :] = 1.0
+    C[1, 0] = 0.0
+    for j in range(1, order + 1):
+        C[1, j] = gamma[j] / alpha[order]
+    pred = np.empty((2, n))
+    matmul(C, D[:order + 1], pred)
+    for i in range(n):
+        y_pred[i] = pred[0, i]
+        yp_pred[i] = pred[1, i] * cj
 
-    The iteration matrix was factored at ``cj / cj_ratio``; as in DASSL the
-    correction is then scaled by ``2 / (1 + cj_ratio)``. Convergence is declared when
-    the estimated remaining error ``ss * ||delta||`` is below ``tol``, where
-    ``ss = rate / (1 - rate)`` may carry over from previous steps made with the
-    same matrix and ``cj`` (IDA) so that one iteration can suffice.
 
-    Parameters
-    ----------
-    fun : callable
-        Residual.
-    t_new : float
-    y_pred, yp_pred : ndarray, shape (n,)
-        Predicted state and derivative (``d = 0``).
-    cj : float
-        ``alpha_k / h``.
-    F0 : ndarray
-        Residual at the prediction, already evaluated.
-    lu_piv : tuple
-        LAPACK ``getrf`` factors of the iteration matrix.
-    weights : ndarray
-        Newton norm weights.
-    tol : float
-        Convergence tolerance in the weighted RMS norm.
-    ss : float
-        Current estimate of ``rate / (1 - rate)``; NEWTON_SS_AFTER_SETUP when unknown.
-    cj_ratio : float
-        ``cj / cj_at_factorization``.
+@_jit
+def wrms(v, w, x, n_active):
+    """``sqrt(sum((v w)^2) / n_active)`` (``x``: work array)."""
+    for i in range(v.size):
+        x[i] = v[i] * w[i]
+    return np.sqrt(sumsq(x) / n_active)
 
-    Returns
-    -------
-    status : int
-        NEWTON_CONVERGED, NEWTON_DIVERGED or NEWTON_NONFINITE.
-    n_iter : int
-    y, yp : ndarray
-        Last iterate.
-    ss : float or None
-        Rate estimate measured in this call (None after a single iteration).
-    F : ndarray
-        Last residual (used to name a non-finite component).
+
+@_jit
+def dense_eval(t, h, k, D, te, y_out, yp_out):
+    """The backward-difference interpolant ``y(t + s h) = sum_i b_i(s) D[i]`` of the last step
+    (order ``k``, history ``D[:k+1]``) and its derivative at ``te``, into ``y_out, yp_out``.
+
+    ``b_i(s) = prod_{m<i} (s + m) / (m + 1)``; ``d b_j/dt = (d b_{j-1}/dt) x_j +
+    b_{j-1} / (j h)`` with ``x_j = (s + j) / (j + 1)``.
     """
-    lu, piv = lu_piv
-    n = y_pred.size
-    y = y_pred.copy()
-    yp = yp_pred.copy()
+    s = (te - t) / h
+    x = np.empty(k)
+    b = np.empty(k)
+    db = np.empty(k)
+    for m in range(k):
+        x[m] = (s + m) / (m + 1)
+    b[0] = x[0]
+    for j in range(1, k):
+        b[j] = b[j - 1] * x[j]
+    Dk = D[1:k + 1]
+    matvec_t(Dk, b, yp_out)
+    for i in range(D.shape[1]):
+        y_out[i] = D[0, i] + yp_out[i]
+    db[0] = 1.0 / h
+    for j in range(1, k):
+        db[j] = db[j - 1] * x[j] + b[j - 1] / ((j + 1) * h)
+    matvec_t(Dk, db, yp_out)
+
+
+@_jit
+def crossed_index(g_old, g_new, direction):
+    """Index of the first watched function that crossed zero in its direction, or −1
+    (a zero at the old point does not count again, as events.crossed)."""
+    for k in range(g_new.size):
+        up = g_old[k] < 0.0 <= g_new[k]
+        down = g_old[k] > 0.0 >= g_new[k]
+        if (direction[k] > 0 and up) or (direction[k] < 0 and down) or (
+                direction[k] == 0 and (up or down)):
+            return k
+    return -1
+
+
+@_jit
+def select_order(error_m, error_norm, error_p, order, safety):
+    """Order change (-1, 0, +1) and step factor from the error estimates of orders k-1, k,
+    k+1: the order whose estimate allows the largest step wins (ode15s, Shampine & Reichelt
+    [1]_); the factor is bounded by MAX_FACTOR."""
+    best, factor = -1, -1.0
+    for i, err in enumerate((error_m, error_norm, error_p)):
+        f = np.inf if err == 0.0 else err ** (-1.0 / (order + i))
+        if f > factor:
+            best, factor = i, f
+    return best - 1, min(MAX_FACTOR, safety * factor)
+
+
+@_jit
+def fd_matrix(fun, args, t, y, yp, cj, F0, h, scale, JT, wk, st):
+    """Finite-difference iteration matrix ``dF/dy + cj dF/dyp`` into ``JT`` (row j = column
+    j of the matrix).
+
+    Column ``j`` comes from one residual with ``y_j`` moved by ``delta_j`` and ``yp_j`` by
+    ``cj delta_j`` (DASSL's DDAJAC, Brenan et al. [2]_ Sec. 5.2). With ``s_j = max(|y_j|,
+    |h yp_j|)`` the increment is IDA's [3]_, ``delta_j = max(sqrt(eps) s_j, scale_j)`` signed
+    like ``h yp_j``. When that exceeds ``FD_MAX_REL_INCREMENT s_j`` (a component below its
+    atol), the column is evaluated again with ``max(sqrt(eps) s_j, FD_MAX_REL_INCREMENT s_j)``
+    and each entry of it used unless the increment was lost in rounding (zero difference).
+    Measured on Robertson's problem with atol = 1e-10: DASSL's smaller floor ``sqrt(eps)
+    scale_j`` is lost in ``y1 + y2 + y3 - 1`` near ``y2 = y3 = 0`` (wrong matrix, no first
+    step), while IDA's increment alone exceeds ``y2 ~ 1e-11`` at t > 1e8 and spoils the entry
+    of ``3e7 y2**2`` (hundreds of Newton failures).
+    """
+    n = y.size
+    y_pert, yp_pert, Fp = wk[W_Y_PERT], wk[W_YP_PERT], wk[W_FP]
+    delta, small = wk[W_FD_DELTA], wk[W_FD_SMALL]
+    sqrt_eps = np.sqrt(EPS)
+    for j in range(n):
+        hyp = h * yp[j]
+        size = max(abs(y[j]), abs(hyp))
+        sign = -1.0 if hyp < 0 else 1.0
+        floor = sqrt_eps * size
+        delta[j] = (y[j] + sign * max(floor, scale[j])) - y[j]     # exactly representable
+        small[j] = (y[j] + sign * max(floor, FD_MAX_REL_INCREMENT * size)) - y[j]
+    y_pert[:] = y
+    yp_pert[:] = yp
+    for j in range(n):
+        dj = delta[j]
+        y_pert[j] = y[j] + dj
+        yp_pert[j] = yp[j] + cj * dj
+        fun(t, y_pert, yp_pert, args, Fp)
+        st[I_NFEV] += 1
+        for i in range(n):
+            JT[j, i] = (Fp[i] - F0[i]) / dj
+        y_pert[j] = y[j]
+        yp_pert[j] = yp[j]
+    for j in range(n):
+        if small[j] != 0 and abs(small[j]) < abs(delta[j]):
+            dj = small[j]
+            y_pert[j] = y[j] + dj
+            yp_pert[j] = yp[j] + cj * dj
+            fun(t, y_pert, yp_pert, args, Fp)
+            st[I_NFEV] += 1
+            y_pert[j] = y[j]
+            yp_pert[j] = yp[j]
+            for i in range(n):
+                diff = Fp[i] - F0[i]
+                if diff != 0:
+                    JT[j, i] = diff / dj
+
+
+@_jit
+def setup(fun, jac, use_jac, factor, args, t_new, cj, h, JT, fw, iw, fs, st, wk):
+    """New iteration matrix at the prediction in ``wk`` and its factors; returns
+    (reason code, component)."""
+    n = JT.shape[0]
+    st[I_NJEV] += 1
+    st[I_LU_OK] = 0
+    if use_jac:
+        JT[:, :] = 0.0
+        jac(t_new, wk[W_Y_PRED], wk[W_YP_PRED], cj, args, JT.T)
+    else:
+        fd_matrix(fun, args, t_new, wk[W_Y_PRED], wk[W_YP_PRED], cj, wk[W_F0], h,
+                  wk[W_SCALE], JT, wk, st)
+    for j in range(n):
+        for i in range(n):
+            if not np.isfinite(JT[j, i]):
+                return R_JAC_NONFINITE, j
+    info = factor(JT, fw, iw)
+    st[I_NLU] += 1
+    if info > 0:
+        return R_SINGULAR, info - 1
+    st[I_LU_OK] = 1
+    fs[F_CJ_LU] = cj
+    st[I_JAC_CURRENT] = 1
+    fs[F_SS_CJ] = np.nan
+    return R_NONE, 0
+
+
+@_jit
+def newton(fun, solve, args, t_new, cj, JT, fw, iw, tol, ss, cj_ratio, st, wk):
+    """Simplified Newton iteration for ``F(t_new, y_pred + d, yp_pred + cj d) = 0`` from the
+    prediction in ``wk``; (status, iterations, measured ss or NaN).
+
+    The iteration matrix was factored at ``cj / cj_ratio``; as in DASSL the correction is
+    then scaled by ``2 / (1 + cj_ratio)``. Convergence: the estimated remaining error
+    ``ss ||delta||`` is below ``tol``, where ``ss = rate / (1 - rate)`` may carry over from
+    previous steps with the same matrix and ``cj`` (IDA), so that one iteration can suffice.
+    The last iterate is left in the Y_NEW/YP_NEW rows of ``wk``, the last residual in F.
+    """
+    y_pred, yp_pred, weights, F0 = wk[W_Y_PRED], wk[W_YP_PRED], wk[W_W_NEWTON], wk[W_F0]
+    y, yp, F, delta, x = wk[W_Y_NEW], wk[W_YP_NEW], wk[W_F], wk[W_DELTA], wk[W_X]
+    n = y.size
+    y[:] = y_pred
+    yp[:] = yp_pred
+    F[:] = F0
     damping = 2.0 / (1.0 + cj_ratio)
-    F = F0
     norm_first = 0.0
-    measured = None
+    measured = np.nan
     for k in range(NEWTON_MAXITER):
         if k:
-            F = fun(t_new, y, yp)
-        delta = dgetrs(lu, piv, F)[0]
+            fun(t_new, y, yp, args, F)
+            st[I_NFEV] += 1
+        delta[:] = F
+        solve(JT, fw, iw, delta)
         if cj_ratio != 1.0:
             delta *= damping
-        x = delta * weights
-        dnorm = np.sqrt(np.dot(x, x) / n)
+        dnorm = wrms(delta, weights, x, n)
         if not dnorm < np.inf:
-            return NEWTON_NONFINITE, k + 1, y, yp, None, F
-        y -= delta
-        yp -= cj * delta
+            return NEWTON_NONFINITE, k + 1, np.nan
+        for i in range(n):
+            y[i] -= delta[i]
+            yp[i] -= cj * delta[i]
         if k == 0:
             norm_first = dnorm
             if dnorm <= 1e-4 * tol:
-                return NEWTON_CONVERGED, 1, y, yp, None, F
+                return NEWTON_CONVERGED, 1, np.nan
         else:
             rate = (dnorm / norm_first) ** (1.0 / k)
             if rate > NEWTON_MAX_RATE:
-                return NEWTON_DIVERGED, k + 1, y, yp, None, F
+                return NEWTON_DIVERGED, k + 1, np.nan
             ss = measured = rate / (1.0 - rate)
         if ss * dnorm <= tol:
-            return NEWTON_CONVERGED, k + 1, y, yp, measured, F
-    return NEWTON_DIVERGED, NEWTON_MAXITER, y, yp, None, F
+            return NEWTON_CONVERGED, k + 1, measured
+    return NEWTON_DIVERGED, NEWTON_MAXITER, np.nan
 
 
-def error_test_factor(error_norm, order, safety):
-    """Step-size factor after a failed error test (``error_norm > 1``)."""
-    return max(MIN_FACTOR, safety * error_norm ** (-1.0 / (order + 1)))
+@_jit
+def step(fun, jac, use_jac, factor, solve, args, fs, st, D, y, yp, JT, fw, iw, atol, es,
+         i2, gamma, alpha, error_const, wk):
+    """One step (with its rejected attempts), without the projection; False (and the failure
+    codes in ``fs``, ``st``) on failure.
 
-
-def select_order(error_norms, order, safety):
-    """Order change and step factor from the error estimates of orders k-1, k, k+1.
-
-    As in ode15s [1]_: the order whose estimate allows the largest step wins.
-
-    Returns
-    -------
-    delta_order : int
-        -1, 0 or +1.
-    factor : float
-        Proposed step-size factor (not yet limited by MIN_INCREASE).
+    A new iteration matrix (one ``jac`` call or ``n`` residuals, plus one factorisation) is
+    formed when ``cj`` moved by more than CJ_RATIO_TOL from the factored one, or when Newton
+    fails with a matrix of an earlier step. A Newton failure divides h by 4, a failed error
+    test shrinks it by the error estimate (to order 1 after three); an accepted step selects
+    the next order and h after ``k + 1`` equal steps, and takes only decreases in between.
     """
-    with np.errstate(divide="ignore"):
-        factors = np.asarray(error_norms) ** (-1.0 / np.arange(order, order + 3))
-    i = int(np.argmax(factors))
-    return i - 1, min(MAX_FACTOR, safety * factors[i])
+    n = y.size
+    y_pred, yp_pred, scale, w_newton = wk[W_Y_PRED], wk[W_YP_PRED], wk[W_SCALE], wk[W_W_NEWTON]
+    F0, F, x, h_fac = wk[W_F0], wk[W_F], wk[W_X], wk[W_H_FAC]
+    y_new, yp_new, err_w, d = wk[W_Y_NEW], wk[W_YP_NEW], wk[W_ERR_W], wk[W_D]
+    fixed_step = st[I_FIXED_STEP] != 0
+    fixed_order = st[I_FIXED_ORDER] != 0
+    t = fs[F_T]
+    t_bound = fs[F_T_BOUND]
+    order = st[I_ORDER]
+    rtol = fs[F_RTOL]
+    n_active = st[I_N_ACTIVE]
 
+    remaining = t_bound - t
+    h = min(fs[F_H_NEXT], fs[F_MAX_STEP])
+    # A remainder at rounding level would make a sliver last step.
+    hits_bound = h >= remaining - 100 * EPS * abs(t_bound)
+    if hits_bound:
+        h = remaining
+    if h != fs[F_H]:
+        change_D(D, order, h / fs[F_H])
+        fs[F_H] = h
+        st[I_N_EQUAL] = 0
+    min_step = max(fs[F_MIN_STEP], 10 * EPS * abs(t))
 
-class BDF(DaeSolver):
-    """Variable-order (1-5) variable-step BDF for ``F(t, y, y') = 0``.
+    n_newton_fail = 0
+    n_error_fail = 0
+    r_code = R_NONE         # why the last attempt was rejected, as a code and its values
+    r_comp = 0
+    r_t = 0.0
+    r_h = 0.0
+    r_val = 0.0
+    n_iter = 0
+    t_new = t
+    error_norm = 0.0
+    safety = 0.0
+    failed = False
+    while True:
+        if h < min_step:
+            st[I_FAIL_CODE] = FAIL_MIN_STEP
+            fs[F_FAIL_H] = h
+            fs[F_FAIL_MIN_STEP] = min_step
+            fs[F_FAIL_T] = t
+            failed = True
+            break
+        t_new = t_bound if hits_bound else t + h
+        cj = alpha[order] / h
+        predict(D, order, gamma, alpha, cj, y_pred, yp_pred)
+        for i in range(n):
+            scale[i] = atol[i] + rtol * abs(y_pred[i])
+            h_fac[i] = 1.0 + (h - 1.0) * i2[i]    # index-2 components: their h-multiple
+            w_newton[i] = h_fac[i] / scale[i]
 
-    Parameters
-    ----------
-    fun : callable
-        Residual ``fun(t, y, yp) -> ndarray, shape (n,)``.
-    t0 : float
-        Initial time.
-    y0, yp0 : array_like, shape (n,)
-        Consistent initial values, ``F(t0, y0, yp0) = 0``.
-    t_bound : float
-        Final time, ``t_bound > t0``.
-    rtol, atol : float or array_like
-        Tolerances; the error weights are ``1 / (atol + rtol |y|)``.
-    jac : callable, optional
-        ``jac(t, y, yp, cj) -> ndarray, shape (n, n)``: ``dF/dy + cj dF/dyp``.
-        Finite differences (DASSL style, ``n`` residual evaluations) when None.
-    error_scale : array_like, shape (n,), optional
-        Per-component factor of the error estimate; 0 excludes a component
-        (e.g. Lagrange multipliers) from the error test. Default ones.
-    index2 : array_like of bool, shape (n,), optional
-        Index-2 components: their error estimate is multiplied by
-        ``h`` [4]_.
-    max_order : int, optional
-        Highest order, 1..5.
-    first_step, max_step, min_step : float, optional
-        Step-size controls. ``min_step`` defaults to ``10 eps |t|``.
-    max_steps : int, optional
-        Maximum number of accepted steps.
-    component_names : sequence of str, optional
-        Names of the unknowns / residual rows for messages.
-    project : callable, optional
-        ``project(t, y, yp) -> (y, yp)`` applied after every accepted step; the
-        result replaces the newest value of the history (see `apply_projection`).
-    fixed_step : bool, optional
-        Keep ``h = first_step`` and skip the error test (for convergence studies).
-    fixed_order : bool, optional
-        Keep the initial order (1, or that of `history`).
-    history : array_like, shape (k, n), optional
-        Exact past values ``y(t0 - h), ..., y(t0 - k h)`` with ``h = first_step``;
-        the integration then starts at order ``k`` (for convergence studies).
-    ndf : bool, optional
-        Use the NDF modification of Shampine & Reichelt instead of pure BDF.
+        fun(t_new, y_pred, yp_pred, args, F0)
+        st[I_NFEV] += 1
+        status = NEWTON_NONFINITE
+        F[:] = F0
+        if np.isfinite(np.sum(F0)):
+            r_code = R_NONE
+            if st[I_LU_OK] == 0 or abs(cj / fs[F_CJ_LU] - 1.0) > CJ_RATIO_TOL:
+                r_code, r_comp = setup(fun, jac, use_jac, factor, args, t_new, cj, h, JT, fw,
+                                       iw, fs, st, wk)
+                r_t = t_new
+            while r_code == R_NONE:
+                # A rate measured with another cj says nothing about this one.
+                if cj == fs[F_SS_CJ]:
+                    ss = max(fs[F_SS], NEWTON_MIN_CARRIED_SS)
+                else:
+                    ss = NEWTON_SS_AFTER_SETUP
+                status, n_iter, ss_meas = newton(fun, solve, args, t_new, cj, JT, fw, iw,
+                                                 NEWTON_TOL_FACTOR, ss, cj / fs[F_CJ_LU], st,
+                                                 wk)
+                if not np.isnan(ss_meas):
+                    fs[F_SS] = ss_meas
+                    fs[F_SS_CJ] = cj
+                if status == NEWTON_CONVERGED or st[I_JAC_CURRENT] != 0:
+                    break
+                r_code, r_comp = setup(fun, jac, use_jac, factor, args, t_new, cj, h, JT, fw,
+                                       iw, fs, st, wk)
+                r_t = t_new
 
-    Attributes
-    ----------
-    order, h : int, float
-        Order and spacing of the difference table ``D``.
-    newton_tol : float
-        Newton stopping tolerance in the weighted RMS norm (error-test unit);
-        NEWTON_TOL_FACTOR = 0.33 as in IDA.
-
-    Notes
-    -----
-    The residual is evaluated once per Newton iteration; a step that converges
-    in one iteration (rate known from earlier steps at the same ``cj``) costs one
-    evaluation. The LU of the iteration matrix is kept across steps. A new matrix
-    (one ``jac`` call, or ``n`` residuals by finite differences, plus one LU) is
-    formed when ``cj`` moved by more than CJ_RATIO_TOL = 25 % from the factored
-    one (the matrix is the combination ``dF/dy + cj dF/dyp``, so it cannot be
-    re-factored for a new ``cj`` without re-evaluating it), or when Newton fails
-    to converge with a matrix from an earlier step. Otherwise the correction is
-    scaled by ``2 / (1 + cj / cj_factored)`` (DASSL).
-
-    References
-    ----------
-    See the module docstring.
-    """
-
-    def __init__(self, fun, t0, y0, yp0, t_bound, *, rtol=1e-6, atol=1e-8, jac=None,
-                 error_scale=None, index2=None, max_order=MAX_ORDER, first_step=None,
-                 max_step=np.inf, min_step=None, max_steps=10**6, component_names=None,
-                 project=None, fixed_step=False, fixed_order=False, history=None, ndf=False):
-        super().__init__(fun, t0, y0, yp0, t_bound, max_steps=max_steps,
-                         component_names=component_names)
-        n = self.n
-        self.rtol, self.atol = validate_tol(rtol, atol, n)
-        self.jac = validate_callable(jac, "jac", allow_none=True)
-        self.project = validate_callable(project, "project", allow_none=True)
-        self.error_scale = validate_error_scale(error_scale, n)
-        self.index2 = validate_index2(index2, n)
-        self.max_order = validate_int(max_order, "max_order", 1, MAX_ORDER)
-        self.max_step = (np.inf if max_step is None
-                         else validate_positive(max_step, "max_step", allow_inf=True))
-        self.min_step = 0.0 if min_step is None else validate_positive(min_step, "min_step")
-        if self.min_step >= self.max_step:
-            raise ValueError("`min_step` must be smaller than `max_step`.")
-        self.fixed_step = bool(fixed_step)
-        self.fixed_order = bool(fixed_order)
-
-        F0 = np.asarray(self.fun(self.t, self.y, self.yp), dtype=float)
-        if F0.shape != (n,):
-            raise ValueError(f"`fun` must return an array of shape ({n},), got {F0.shape}.")
-        bad = np.flatnonzero(~np.isfinite(F0))
-        if bad.size:
-            raise ValueError(
-                f"`fun` returned a non-finite residual at t0: component "
-                f"{component_label(bad[0], self.component_names)} is "
-                f"{nonfinite_kind(F0[bad[0]])}.")
-
-        # Error-test weights: err_w = error_scale * (h if index2) / (atol + rtol |y|).
-        self._es = np.ones(n) if self.error_scale is None else self.error_scale
-        self._n_active = int(np.count_nonzero(self._es))
-        self._i2 = None if self.index2 is None else self.index2.astype(float)
-
-        if first_step is None:
-            if self.fixed_step or history is not None:
-                raise ValueError("`first_step` is required with `fixed_step` or `history`.")
-            w0 = self._es / (self.atol + self.rtol * np.abs(self.y))
-            h = select_initial_step(self.t, self.t_bound, self.yp, w0, self.max_step)
-            h = min(max(h, self.min_step), self.t_bound - self.t)
-        else:
-            h = min(validate_first_step(first_step, self.t, self.t_bound), self.max_step)
-            if h < self.min_step:
-                raise ValueError("`first_step` must not be smaller than `min_step`.")
-
-        self.gamma, self.alpha, self.error_const = bdf_coefficients(ndf)
-        self._P = [difference_operator(k) for k in range(MAX_ORDER + 1)]
-        self._S = [np.triu(np.ones((k + 2, k + 2))) for k in range(MAX_ORDER + 1)]
-        # Rows: y_pred = sum D[:k+1]; psi = sum gamma_j D[j] / alpha_k.
-        self._pred_coef = [None] + [
-            np.vstack((np.ones(k + 1),
-                       np.concatenate(([0.0], self.gamma[1:k + 1])) / self.alpha[k]))
-            for k in range(1, MAX_ORDER + 1)]
-
-        D = np.zeros((MAX_ORDER + 3, n))
-        if history is None:
-            D[0] = self.y
-            D[1] = h * self.yp
-            self.order = 1
-            self.n_equal_steps = 0
-        else:
-            hist = np.array(history, dtype=float)
-            if hist.ndim != 2 or hist.shape[1] != n or not 1 <= hist.shape[0] <= self.max_order:
-                raise ValueError(f"`history` must have shape (k, {n}) with 1 <= k <= "
-                                 f"max_order = {self.max_order}, got {hist.shape}.")
-            if not np.all(np.isfinite(hist)):
-                raise ValueError("`history` must be finite.")
-            k = hist.shape[0]
-            D[:k + 1] = self._P[k] @ np.vstack((self.y, hist))
-            self.order = k
-            self.n_equal_steps = k
-        self.D = D
-        self.h = h                  # spacing of the difference table
-        self.h_next = h             # step size wanted for the next step
-        self._h_used = h
-        self._order_used = self.order
-        self._lu = None
-        self._cj_lu = None
-        self._jac_current = False
-        self._ss = NEWTON_SS_AFTER_SETUP
-        self._ss_cj = None          # cj at which _ss was measured
-        self.newton_tol = NEWTON_TOL_FACTOR
-        self._jac_checked = False
-
-    # ------------------------------------------------------------------ helpers
-
-    def _label(self, i):
-        return component_label(i, self.component_names)
-
-    def _h_factor(self, h):
-        """Per-component ``h`` multiplier of index-2 components, or 1.0."""
-        return 1.0 if self._i2 is None else 1.0 + (h - 1.0) * self._i2
-
-    def _setup(self, t_new, y_pred, yp_pred, cj, F0, h, scale):
-        """New iteration matrix at the prediction and its LU; returns a failure reason or None."""
-        self.njev += 1
-        self._lu = None
-        if self.jac is None:
-            J = fd_iteration_matrix(self.fun, t_new, y_pred, yp_pred, cj, F0, h, scale)
-        else:
-            J = np.array(self.jac(t_new, y_pred, yp_pred, cj), dtype=float, order="F")
-            if not self._jac_checked:
-                if J.shape != (self.n, self.n):
-                    raise ValueError(f"`jac` must return an array of shape "
-                                     f"({self.n}, {self.n}), got {J.shape}.")
-                self._jac_checked = True
-        if not np.isfinite(J).all():
-            col = int(np.flatnonzero(~np.isfinite(J).all(axis=0))[0])
-            return (f"iteration matrix dF/dy + cj*dF/dyp has a non-finite entry in the "
-                    f"column of component {self._label(col)} at t = {t_new:.6g} s")
-        lu, piv, info = dgetrf(J, overwrite_a=True)
-        self.nlu += 1
-        if info > 0:
-            return (f"iteration matrix dF/dy + cj*dF/dyp is singular at t = {t_new:.6g} s "
-                    f"(zero pivot in the column of component {self._label(info - 1)}); "
-                    f"check that every unknown enters the residual and that the DAE "
-                    f"index is at most 2")
-        self._lu = (lu, piv)
-        self._cj_lu = cj
-        self._jac_current = True
-        self._ss_cj = None
-        return None
-
-    def _newton_failure_reason(self, status, t_new, h, F):
-        if status == NEWTON_NONFINITE:
-            bad = np.flatnonzero(~np.isfinite(F))
-            if bad.size:
-                i = bad[0]
-                return (f"residual component {self._label(i)} is {nonfinite_kind(F[i])} "
-                        f"at t = {t_new:.6g} s")
-            return (f"Newton correction is not finite at t = {t_new:.6g} s "
-                    f"(iteration matrix singular or badly scaled)")
-        return f"Newton iteration did not converge at t = {t_new:.6g} s with h = {h:.3g} s"
-
-    # ------------------------------------------------------------------ stepping
-
-    def _step_impl(self):
-        t = self.t
-        D = self.D
-        order = self.order
-        alpha = self.alpha
-        rtol, atol = self.rtol, self.atol
-
-        remaining = self.t_bound - t
-        h = min(self.h_next, self.max_step)
-        # A remainder at rounding level would make a sliver last step.
-        hits_bound = h >= remaining - 100 * EPS * abs(self.t_bound)
-        if hits_bound:
-            h = remaining
-        if h != self.h:
-            change_D(D, order, h / self.h, self._P[order])
-            self.h = h
-            self.n_equal_steps = 0
-        min_step = max(self.min_step, 10 * EPS * abs(t))
-
-        n_newton_fail = 0
-        n_error_fail = 0
-        reason = None
-        while True:
-            if h < min_step:
-                return False, (f"Step size h = {h:.3g} s fell below the minimum step "
-                               f"{min_step:.3g} s at t = {t:.6g} s"
-                               + (f": {reason}." if reason else "."))
-            t_new = self.t_bound if hits_bound else t + h
-            pred = self._pred_coef[order] @ D[:order + 1]
-            y_pred = pred[0]
-            cj = alpha[order] / h
-            yp_pred = pred[1] * cj
-            scale = atol + rtol * np.abs(y_pred)
-            h_fac = self._h_factor(h)
-            w_newton = h_fac / scale  # index-2 components: their h-multiple
-
-            F0 = self.fun(t_new, y_pred, yp_pred)
-            status = NEWTON_NONFINITE
-            F = F0
-            if np.isfinite(F0.sum()):
-                reason = None
-                if self._lu is None or abs(cj / self._cj_lu - 1.0) > CJ_RATIO_TOL:
-                    reason = self._setup(t_new, y_pred, yp_pred, cj, F0, h, scale)
-                while reason is None:
-                    # A rate measured with another cj says nothing about this one.
-                    ss = (max(self._ss, NEWTON_MIN_CARRIED_SS) if cj == self._ss_cj
-                          else NEWTON_SS_AFTER_SETUP)
-                    status, n_iter, y_new, yp_new, ss, F = solve_bdf_dae(
-                        self.fun, t_new, y_pred, yp_pred, cj, F0, self._lu, w_newton,
-                        self.newton_tol, ss, cj / self._cj_lu)
-                    if ss is not None:
-                        self._ss, self._ss_cj = ss, cj
-                    if status == NEWTON_CONVERGED or self._jac_current:
+        if r_code == R_NONE and status != NEWTON_CONVERGED:
+            r_t = t_new
+            r_h = h
+            if status == NEWTON_NONFINITE:
+                r_code = R_CORR_NONFINITE
+                for i in range(n):
+                    if not np.isfinite(F[i]):
+                        r_code = R_RES_NONFINITE
+                        r_comp = i
+                        r_val = F[i]
                         break
-                    reason = self._setup(t_new, y_pred, yp_pred, cj, F0, h, scale)
-
-            if reason is None and status != NEWTON_CONVERGED:
-                reason = self._newton_failure_reason(status, t_new, h, F)
-            if reason is not None:
-                self.n_newton_failures += 1
-                n_newton_fail += 1
-                if self.fixed_step:
-                    return False, f"Step failed with fixed step size h = {h:.3g} s: {reason}."
-                if n_newton_fail >= MAX_NEWTON_FAILURES:
-                    return False, (f"{n_newton_fail} consecutive Newton failures at "
-                                   f"t = {t:.6g} s (last h = {h:.3g} s): {reason}.")
-                h *= NEWTON_FAILURE_FACTOR
-                change_D(D, order, NEWTON_FAILURE_FACTOR, self._P[order])
-                self.h = h
-                self.n_equal_steps = 0
-                hits_bound = False
-                continue
-
-            d = y_new - y_pred
-            safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
-            err_w = self._es * h_fac / (atol + rtol * np.abs(y_new))
-            x = d * err_w
-            error_norm = self.error_const[order] * np.sqrt(np.dot(x, x) / self._n_active)
-            if self.fixed_step or error_norm <= 1.0:
+            else:
+                r_code = R_DIVERGED
+        if r_code != R_NONE:
+            st[I_NNF] += 1
+            n_newton_fail += 1
+            if fixed_step or n_newton_fail >= MAX_NEWTON_FAILURES:
+                st[I_FAIL_CODE] = FAIL_FIXED_STEP if fixed_step else FAIL_NEWTON
+                st[I_FAIL_COUNT] = n_newton_fail
+                fs[F_FAIL_T] = t
+                fs[F_FAIL_H] = h
+                failed = True
                 break
-            self.n_error_test_failures += 1
-            n_error_fail += 1
-            factor = error_test_factor(error_norm, order, safety)
-            if n_error_fail >= ERROR_FAILURES_TO_ORDER_ONE and order > 1 and not self.fixed_order:
-                order = 1
-                self.order = 1
-            h *= factor
-            change_D(D, order, factor, self._P[order])
-            self.h = h
-            self.n_equal_steps = 0
+            h *= NEWTON_FAILURE_FACTOR
+            change_D(D, order, NEWTON_FAILURE_FACTOR)
+            fs[F_H] = h
+            st[I_N_EQUAL] = 0
             hits_bound = False
-            reason = f"error test failed at t = {t_new:.6g} s"
+            continue
 
-        # Accept the step.
-        self.t = t_new
-        self.y = y_new
-        self.yp = yp_new
-        update_D(D, order, d, self._S[order])
-        self._h_used = h
-        self._order_used = order
-        self._jac_current = False
-        self.n_equal_steps += 1
-        self.h_next = h
-        if self.n_equal_steps >= order + 1 and not (self.fixed_step and self.fixed_order):
-            self._select_order_and_step(order, error_norm, err_w, safety)
-        elif not self.fixed_step:
-            # Between order selections only decreases are taken, as IDA does after
-            # every step: waiting k + 1 steps in a region where the error grows
-            # costs one rejected step after another. Measured on Andrews' squeezer
-            # (27 unknowns, all in the error test, rtol 1e-6): rejected steps
-            # 325 -> 157, residuals 13627 -> 10478.
-            factor = safety * error_norm ** (-1.0 / (order + 1)) if error_norm > 0 else 1.0
-            if factor < EARLY_DECREASE_BELOW:
-                self.h_next = h * max(MIN_DECREASE, factor)
-                self.n_equal_steps = 0
-        if self.project is not None:
-            y_p, yp_p = self.project(t_new, y_new, yp_new)
-            self.apply_projection(y_p, yp_p)
-        return True, None
+        for i in range(n):
+            d[i] = y_new[i] - y_pred[i]
+            err_w[i] = es[i] * h_fac[i] / (atol[i] + rtol * abs(y_new[i]))
+        safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
+        error_norm = error_const[order] * wrms(d, err_w, x, n_active)
+        if fixed_step or error_norm <= 1.0:
+            break
+        st[I_NETF] += 1
+        n_error_fail += 1
+        factor_h = max(MIN_FACTOR, safety * error_norm ** (-1.0 / (order + 1)))
+        if n_error_fail >= ERROR_FAILURES_TO_ORDER_ONE and order > 1 and not fixed_order:
+            order = 1
+            st[I_ORDER] = 1
+        h *= factor_h
+        change_D(D, order, factor_h)
+        fs[F_H] = h
+        st[I_N_EQUAL] = 0
+        hits_bound = False
+        r_code = R_ERROR_TEST
+        r_t = t_new
 
-    def _select_order_and_step(self, order, error_norm, err_w, safety):
-        """Order and step size for the next step, after ``order + 1`` equal steps."""
-        D = self.D
-        n_active = self._n_active
-        if order > 1 and not self.fixed_order:
-            x = D[order] * err_w
-            error_m = self.error_const[order - 1] * np.sqrt(np.dot(x, x) / n_active)
+    if failed:
+        st[I_R_CODE] = r_code
+        st[I_R_COMP] = r_comp
+        fs[F_R_T] = r_t
+        fs[F_R_H] = r_h
+        fs[F_R_VAL] = r_val
+        return False
+
+    # Accept the step.
+    fs[F_T] = t_new
+    y[:] = y_new
+    yp[:] = yp_new
+    update_D(D, order, d)
+    fs[F_H_USED] = h
+    st[I_ORDER_USED] = order
+    st[I_JAC_CURRENT] = 0
+    st[I_N_EQUAL] += 1
+    fs[F_H_NEXT] = h
+    if st[I_N_EQUAL] >= order + 1 and not (fixed_step and fixed_order):
+        if order > 1 and not fixed_order:
+            error_m = error_const[order - 1] * wrms(D[order], err_w, x, n_active)
         else:
             error_m = np.inf
-        if order < self.max_order and not self.fixed_order:
-            x = D[order + 2] * err_w
-            error_p = self.error_const[order + 1] * np.sqrt(np.dot(x, x) / n_active)
+        if order < st[I_MAX_ORDER] and not fixed_order:
+            error_p = error_const[order + 1] * wrms(D[order + 2], err_w, x, n_active)
         else:
             error_p = np.inf
-        delta_order, factor = select_order((error_m, error_norm, error_p), order, safety)
-        if self.fixed_step:
-            factor = 1.0
-        elif delta_order == 0 and 1.0 <= factor < MIN_INCREASE:
-            return
-        self.order = order + delta_order
-        self.h_next = self._h_used * factor
-        self.n_equal_steps = 0
-
-    def apply_projection(self, y_new, yp_new):
-        """Replace the current solution ``(y, yp)`` by a projected one.
-
-        The newest value of the difference table is replaced as well: every
-        backward difference ``nabla^j y_n`` contains ``y_n`` with coefficient one,
-        so each one moves by ``y_new - y``. Call it only right after `step`.
-        """
-        y_new = np.asarray(y_new, dtype=float)
-        yp_new = np.asarray(yp_new, dtype=float)
-        if y_new.shape != (self.n,) or yp_new.shape != (self.n,):
-            raise ValueError(f"projected `y` and `yp` must have shape ({self.n},), "
-                             f"got {y_new.shape} and {yp_new.shape}.")
-        shift = y_new - self.y
-        self.D[:self._order_used + 3] += shift
-        self.y = y_new.copy()
-        self.yp = yp_new.copy()
-
-    def _dense_output_impl(self):
-        k = self._order_used
-        return BdfDenseOutput(self.t_old, self.t, self._h_used, k, self.D[:k + 1].copy())
+        delta_order, factor_h = select_order(error_m, error_norm, error_p, order, safety)
+        if fixed_step:
+            factor_h = 1.0
+        if fixed_step or not (delta_order == 0 and 1.0 <= factor_h < MIN_INCREASE):
+            st[I_ORDER] = order + delta_order
+            fs[F_H_NEXT] = h * factor_h
+            st[I_N_EQUAL] = 0
+    elif not fixed_step:
+        # Between order selections only decreases are taken, as IDA does after every step:
+        # waiting k + 1 steps in a region where the error grows costs one rejected step after
+        # another. Measured on Andrews' squeezer (27 unknowns, all in the error test, rtol
+        # 1e-6): rejected steps 325 -> 157, residuals 13627 -> 10478.
+        factor_h = safety * error_norm ** (-1.0 / (order + 1)) if error_norm > 0 else 1.0
+        if factor_h < EARLY_DECREASE_BELOW:
+            fs[F_H_NEXT] = h * max(MIN_DECREASE, factor_h)
+            st[I_N_EQUAL] = 0
+    return True
 
 
-class BdfDenseOutput(DenseOutput):
-    """Backward-difference interpolant ``y(t_n + s h) = sum_i b_i(s) D[i]`` over one step."""
+@_jit
+def emit(fs, st, D, y, yp, t_eval, out_t, out_y, out_yp, out_c, n_out):
+    """Store the ``t_eval`` points of the last step (up to the buffer size)."""
+    i = st[I_IEVAL]
+    t = fs[F_T]
+    while n_out < out_t.size and i < t_eval.size and t_eval[i] <= t:
+        te = t_eval[i]
+        out_t[n_out] = te
+        if te == t:
+            out_y[n_out] = y
+            out_yp[n_out] = yp
+        else:
+            dense_eval(t, fs[F_H_USED], st[I_ORDER_USED], D, te, out_y[n_out], out_yp[n_out])
+        out_c[n_out] = st[I_NFEV:I_NFEV + N_COUNTERS]
+        n_out += 1
+        i += 1
+    st[I_IEVAL] = i
+    return n_out
 
-    def __init__(self, t_old, t, h, order, D):
-        super().__init__(t_old, t)
-        self.h = h
-        self.order = order
-        self.D = D
 
-    def _evaluate_impl(self, t, with_derivative):
-        k = self.order
-        h = self.h
-        scalar = t.ndim == 0
-        s = np.atleast_1d((t - self.t) / h)
-        m = np.arange(k)
-        x = (s[:, None] + m) / (m + 1)              # factors of b_1..b_k, shape (m_t, k)
-        b = np.cumprod(x, axis=1)
-        y = self.D[0][:, None] + self.D[1:].T @ b.T
-        yp = None
-        if with_derivative:
-            # d b_j / dt = (d b_{j-1}/dt) x_{j-1} + b_{j-1} / (j h)
-            db = np.empty_like(b)
-            db[:, 0] = 1.0 / h
-            for j in range(1, k):
-                db[:, j] = db[:, j - 1] * x[:, j] + b[:, j - 1] / ((j + 1) * h)
-            yp = self.D[1:].T @ db.T
-            if scalar:
-                yp = yp[:, 0]
-        if scalar:
-            y = y[:, 0]
-        return y, yp
+def advance(fun, jac, project, watch, factor, solve, args, use_jac, use_project, use_watch,
+            fs, st, D, y, yp, JT, fw, iw, wk, atol, es, i2, gamma, alpha, error_const, t_eval,
+            out_t, out_y, out_yp, out_c, g_old, g_new, g_dir):
+    """Step until ``out_t.size`` points are stored, the end is reached, a failure, or (with
+    ``use_watch``) a step after which ``watch(t, y, yp, args, g)`` changed sign in one of
+    the directions ``g_dir`` (status WATCHED; ``g_old`` then holds the values before the
+    step, ``g_new`` after it).
+
+    After an accepted step ``project(t, y, yp, args)`` may move ``y, yp`` in place; the
+    history moves with it (every backward difference contains ``y_n`` with coefficient one).
+    Returns the number of points stored in ``out_*`` (``out_c``: the counters at each
+    point); it also returns after ``st[I_CALL_STEPS]`` accepted steps if that is positive.
+    Compiled by stepper.loop (once per type of ``args``).
+    """
+    y_before = wk[W_Y_BEFORE]
+    cap = out_t.size
+    use_teval = st[I_USE_TEVAL] != 0
+    n_out = np.int64(0)     # not a literal: `emit` is compiled once
+    if use_teval and st[I_NSTEPS] > 0:
+        # Points of the last step that did not fit into the previous chunk.
+        n_out = emit(fs, st, D, y, yp, t_eval, out_t, out_y, out_yp, out_c, n_out)
+        if n_out >= cap:
+            return n_out
+    n_steps = 0
+    while st[I_STATUS] == RUNNING:
+        if st[I_CALL_STEPS] > 0 and n_steps >= st[I_CALL_STEPS]:
+            break
+        n_steps += 1
+        if st[I_NSTEPS] >= st[I_MAX_STEPS]:
+            st[I_STATUS] = FAILED
+            st[I_FAIL_CODE] = FAIL_MAX_STEPS
+            break
+        t = fs[F_T]
+        if not step(fun, jac, use_jac, factor, solve, args, fs, st, D, y, yp, JT, fw, iw,
+                    atol, es, i2, gamma, alpha, error_const, wk):
+            st[I_STATUS] = FAILED
+            break
+        if use_project:
+            y_before[:] = y
+            project(fs[F_T], y, yp, args)
+            for j in range(y.size):
+                shift = y[j] - y_before[j]
+                for i in range(st[I_ORDER_USED] + 3):
+                    D[i, j] += shift
+        fs[F_T_OLD] = t
+        st[I_NSTEPS] += 1
+        if fs[F_T] >= fs[F_T_BOUND]:
+            st[I_STATUS] = FINISHED
+        if use_watch:
+            watch(fs[F_T], y, yp, args, g_new)
+            if crossed_index(g_old, g_new, g_dir) >= 0:
+                st[I_STATUS] = WATCHED
+            else:
+                g_old[:] = g_new
+        if use_teval:
+            n_out = emit(fs, st, D, y, yp, t_eval, out_t, out_y, out_yp, out_c, n_out)
+        else:
+            out_t[n_out] = fs[F_T]
+            out_y[n_out] = y
+            out_yp[n_out] = yp
+            out_c[n_out] = st[I_NFEV:I_NFEV + N_COUNTERS]
+            n_out += 1
+        if n_out >= cap:
+            break
+    return n_out

@@ -1,4 +1,4 @@
-"""Helpers shared by the DAE solvers: argument checks, norms, first step, Jacobians.
+"""Helpers of the BDF: argument checks, norms, the first step.
 
 The checks raise ``ValueError`` naming the offending argument, in the way of
 ``scipy.integrate._ivp.common`` (STYLE practice 12).
@@ -14,7 +14,7 @@ EPS = np.finfo(float).eps
 FIRST_STEP_FRACTION = 1e-3
 #: The first step keeps ``h * ||yp0||_w`` at or below this value (IDA uses 0.5).
 FIRST_STEP_MAX_CHANGE = 0.5
-#: Relative size of the second, smaller finite-difference increment (see fd_iteration_matrix).
+#: Relative size of the second, smaller finite-difference increment (see bdf.fd_matrix).
 FD_MAX_REL_INCREMENT = 0.01
 
 
@@ -88,84 +88,6 @@ def select_initial_step(t0, t_bound, yp0, weights, max_step):
         h = FIRST_STEP_MAX_CHANGE / yp_norm
     h = min(h, max_step, interval)
     return max(h, 100 * EPS * max(abs(t0), abs(t_bound)), np.finfo(float).tiny)
-
-
-def fd_iteration_matrix(fun, t, y, yp, cj, F0, h, scale):
-    """Finite-difference iteration matrix ``dF/dy + cj * dF/dyp``.
-
-    Column ``j`` is obtained from a residual evaluation with ``y_j`` moved by
-    ``delta_j`` and ``yp_j`` by ``cj * delta_j`` at the same time, as in DASSL
-    [1]_. With ``s_j = max(|y_j|, |h yp_j|)`` the increment is IDA's [2]_::
-
-        delta_j = max(sqrt(eps) s_j, scale_j)      signed like h yp_j.
-
-    When that exceeds ``FD_MAX_REL_INCREMENT * s_j`` (a component below its
-    ``atol``), the column is evaluated a second time with
-    ``max(sqrt(eps) s_j, FD_MAX_REL_INCREMENT s_j)``, and each entry of that
-    column is used unless the increment was lost entirely in rounding (exact
-    zero difference). Measured on Robertson's problem with ``atol = 1e-10``:
-    DASSL's smaller floor ``sqrt(eps) * scale_j`` is lost in ``y1 + y2 + y3 - 1``
-    near ``y2 = y3 = 0`` (wrong matrix, no first step), while IDA's increment
-    alone exceeds ``y2 ~ 1e-11`` at ``t > 1e8`` and spoils the entry of
-    ``3e7 y2**2`` (hundreds of Newton failures).
-
-    Parameters
-    ----------
-    fun : callable
-        Residual ``fun(t, y, yp)``.
-    t : float
-    y, yp : ndarray, shape (n,)
-        Point of linearisation.
-    cj : float
-        Coefficient of ``dF/dyp``.
-    F0 : ndarray, shape (n,)
-        ``fun(t, y, yp)``, already evaluated.
-    h : float
-        Current step size.
-    scale : ndarray, shape (n,)
-        ``atol + rtol * |y|``, the inverse error weights.
-
-    Returns
-    -------
-    J : ndarray, shape (n, n), Fortran order
-        Iteration matrix (Fortran order so that LAPACK factors it without a copy).
-
-    References
-    ----------
-    .. [1] K. E. Brenan, S. L. Campbell, L. R. Petzold, "Numerical Solution of
-           Initial-Value Problems in Differential-Algebraic Equations", SIAM
-           1996, Sec. 5.2 (DDAJAC).
-    .. [2] A. C. Hindmarsh et al., "SUNDIALS: Suite of nonlinear and
-           differential/algebraic equation solvers", ACM TOMS 31 (2005) (IDA
-           dense difference-quotient Jacobian).
-    """
-    n = y.size
-    size = np.maximum(np.abs(y), np.abs(h * yp))
-    sign = np.where(h * yp < 0, -1.0, 1.0)
-    floor = np.sqrt(EPS) * size
-    delta = (y + sign * np.maximum(floor, scale)) - y      # exactly representable
-    small = (y + sign * np.maximum(floor, FD_MAX_REL_INCREMENT * size)) - y
-    second = np.flatnonzero((small != 0) & (np.abs(small) < np.abs(delta)))
-    JT = np.empty((n, n))
-    y_pert = y.copy()
-    yp_pert = yp.copy()
-    # One residual per column cannot be avoided without a sparsity pattern.
-    for j in range(n):
-        dj = delta[j]
-        y_pert[j] = y[j] + dj
-        yp_pert[j] = yp[j] + cj * dj
-        JT[j] = (fun(t, y_pert, yp_pert) - F0) / dj
-        y_pert[j] = y[j]
-        yp_pert[j] = yp[j]
-    for j in second:
-        dj = small[j]
-        y_pert[j] = y[j] + dj
-        yp_pert[j] = yp[j] + cj * dj
-        diff = fun(t, y_pert, yp_pert) - F0
-        y_pert[j] = y[j]
-        yp_pert[j] = yp[j]
-        JT[j] = np.where(diff != 0, diff / dj, JT[j])
-    return JT.T
 
 
 # --------------------------------------------------------------------------- checks

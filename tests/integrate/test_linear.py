@@ -209,7 +209,7 @@ def test_difference_table_operations_are_exact_for_polynomials(order):
     P = difference_operator(order)
     D = np.zeros((8, 2))
     D[:order + 1] = P @ np.array([poly(-j * h) for j in range(order + 1)])
-    change_D(D, order, factor, P)
+    change_D(D, order, factor)
     values = P @ D[:order + 1]          # P is its own inverse
     expected = np.array([poly(-j * factor * h) for j in range(order + 1)])
     np.testing.assert_allclose(values, expected, rtol=1e-12, atol=1e-12)
@@ -218,7 +218,7 @@ def test_difference_table_operations_are_exact_for_polynomials(order):
     h_new = factor * h
     y_new = poly(h_new)
     d = y_new - D[:order + 1].sum(axis=0)
-    update_D(D, order, d, np.triu(np.ones((order + 2, order + 2))))
+    update_D(D, order, d)
     values = difference_operator(order) @ D[:order + 1]
     expected = np.array([poly(h_new - j * h_new) for j in range(order + 1)])
     np.testing.assert_allclose(values, expected, rtol=1e-12, atol=1e-12)

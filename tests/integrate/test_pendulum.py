@@ -137,7 +137,7 @@ def test_index1_pendulum_projection_hook(theta_ref):
         solver.step()
         assert calls[-1] == solver.t
         assert abs(np.hypot(solver.y[0], solver.y[1]) - 1.0) < 1e-14
-        np.testing.assert_allclose(solver.D[0], solver.y, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(solver.D[0], solver.y, rtol=4e-16, atol=1e-15)  # rounding
     assert solver.status == "finished"
     assert len(calls) == solver.n_steps
     theta = np.arctan2(solver.y[0], -solver.y[1])

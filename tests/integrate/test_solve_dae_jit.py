@@ -1,13 +1,9 @@
-"""The numba-compiled BDF (`solve_dae_jit`) against the Python BDF (`solve_dae`).
-
-Both run the same jitted residual (the Python solver through a thin wrapper), so the
-compiled loop must reproduce the Python one operation for operation: the tests demand
-identical step sequences, identical output arrays (to the last bit) and identical
-statistics. That holds when `NUMPY_POWER_LOOP` is True (NumPy's own ``power`` loop found);
-otherwise only agreement to rounding could be expected and those tests are skipped.
+"""`solve_dae_jit`: the one BDF with numba residuals, against its interpreted source (the
+oracle), the Test Set's reference solution of Andrews' squeezer, analytic event times, and
+its own results for other chunk sizes; failures and bad arguments.
 
 All problems take their parameters as one float64 array (``args``), so the compiled
-driver is built once for that type (the default ``args=()`` once more).
+loop is built once for that type (the default ``args=()`` once more).
 """
 
 import time
@@ -15,12 +11,10 @@ import time
 import numpy as np
 import pytest
 from numba import njit
+from scipy.linalg import expm
+from scipy.optimize import brentq
 
-from fmbs.integrate import solve_dae, solve_dae_jit
-from fmbs.integrate.bdf_jit import NUMPY_POWER_LOOP
-
-bitwise = pytest.mark.skipif(not NUMPY_POWER_LOOP,
-                             reason="NumPy's power loop unavailable: no bitwise identity")
+from fmbs.integrate import Event, solve_dae_jit
 
 STAT_KEYS = ("nfev", "njev", "nlu", "n_steps", "n_rejected", "n_error_test_failures",
              "n_newton_failures")
@@ -156,150 +150,82 @@ def fun_decay(t, y, yp, args, out):
 
 
 # ----------------------------------------------------------------------- helpers
-def python_version(fun, args, jac=None, project=None):
-    """``solve_dae`` callables running the same jitted kernels."""
-    def f(t, y, yp):
-        out = np.empty(y.size)
-        fun(t, y, yp, args, out)
-        return out
-
-    def j(t, y, yp, cj):
-        J = np.zeros((y.size, y.size), order="F")
-        jac(t, y, yp, cj, args, J)
-        return J
-
-    def p(t, y, yp):
-        y, yp = y.copy(), yp.copy()
-        project(t, y, yp, args)
-        return y, yp
-
-    return f, (None if jac is None else j), (None if project is None else p)
-
-
-def run_both(fun, t_span, y0, yp0, args, jac=None, project=None, **options):
-    f, j, p = python_version(fun, args, jac, project)
-    ref = solve_dae(f, t_span, y0, yp0, jac=j, project=p, **options)
-    res = solve_dae_jit(fun, t_span, y0, yp0, args=args, jac=jac, project=project,
-                        **options)
-    return res, ref
-
-
-def assert_identical(res, ref):
+def assert_same_run(res, ref, rtol=0.0):
+    """Same status, message, statistics and steps; outputs equal to ``rtol``."""
     assert res.status == ref.status
     assert res.message == ref.message
     assert {k: res.stats[k] for k in STAT_KEYS} == {k: ref.stats[k] for k in STAT_KEYS}
     np.testing.assert_array_equal(res.t, ref.t)
-    np.testing.assert_array_equal(res.y, ref.y)
-    np.testing.assert_array_equal(res.yp, ref.yp)
+    np.testing.assert_allclose(res.y, ref.y, rtol=rtol, atol=0)
+    np.testing.assert_allclose(res.yp, ref.yp, rtol=rtol, atol=0)
 
 
-# ----------------------------------------------------------------------- agreement
-@bitwise
+# ----------------------------------------------------------------------- the oracle
+# The compiled loop against its own source run by the Python interpreter (oracle.py), with
+# the same compiled residuals: the same operations in the same order (the LAPACK and BLAS
+# calls are the same routines, scalar powers the C library's pow in both), so the runs agree
+# to the last bit (measured). Tolerance 1e-13 relative: what a different pow or sqrt in the
+# last bit could change over a few hundred steps without changing the step sequence.
 @pytest.mark.parametrize("use_jac", [True, False], ids=["jac", "fd"])
-@pytest.mark.parametrize("rtol", [1e-3, 1e-6, 1e-8])
-def test_linear_identical_to_python_bdf(rtol, use_jac):
-    y0 = np.ones(3)
-    res, ref = run_both(fun_linear, (0.0, 2.0), y0, A_DECAY @ y0, A_DECAY.ravel(),
-                        jac=jac_linear if use_jac else None, rtol=rtol, atol=1e-3 * rtol)
-    assert res.success, res.message
-    assert_identical(res, ref)
-
-
-@bitwise
-@pytest.mark.parametrize("use_jac", [True, False], ids=["jac", "fd"])
-@pytest.mark.parametrize("t_end", [40.0, 4e10])
-def test_robertson_identical_to_python_bdf(t_end, use_jac):
-    res, ref = run_both(fun_robertson, (0.0, t_end), Y0_ROB, YP0_ROB, K_ROBERTSON,
-                        jac=jac_robertson if use_jac else None, rtol=1e-6, atol=1e-10)
-    assert res.success, res.message
-    assert_identical(res, ref)
-    assert res.stats["n_steps"] > (100 if t_end == 40.0 else 500)
-
-
-@bitwise
-@pytest.mark.parametrize("use_jac", [True, False], ids=["jac", "fd"])
-def test_ggl_pendulum_identical_to_python_bdf(use_jac):
+def test_compiled_loop_matches_its_interpreted_source(use_jac):
     z0, zp0 = initial_ggl()
-    res, ref = run_both(fun_ggl, (0.0, 5.0), z0, zp0, G_ARR,
-                        jac=jac_ggl if use_jac else None, rtol=1e-8, atol=1e-10,
-                        error_scale=[1, 1, 1, 1, 0, 0])
+    opts = dict(args=G_ARR, jac=jac_ggl if use_jac else None, rtol=1e-6, atol=1e-8,
+                index2=np.array([False] * 4 + [True] * 2))
+    res = solve_dae_jit(fun_ggl, (0.0, 1.0), z0, zp0, **opts)
+    ref = solve_dae_jit(fun_ggl, (0.0, 1.0), z0, zp0, interpreted=True, **opts)
     assert res.success, res.message
-    assert_identical(res, ref)
+    assert res.stats["n_error_test_failures"] > 0 and res.stats["njev"] > 5
+    assert_same_run(res, ref, rtol=1e-13)
 
 
-@bitwise
-def test_ggl_pendulum_index2_identical_to_python_bdf():
-    # The most sensitive configuration (1353 steps, 73 error-test failures): a 1-ulp
-    # difference anywhere changes its step sequence.
-    z0, zp0 = initial_ggl()
-    index2 = np.array([False, False, False, False, True, True])
-    res, ref = run_both(fun_ggl, (0.0, 5.0), z0, zp0, G_ARR, jac=jac_ggl, rtol=1e-8,
-                        atol=1e-10, index2=index2)
-    assert res.success, res.message
-    assert_identical(res, ref)
-    assert res.stats["n_error_test_failures"] > 20
-
-
-@bitwise
-def test_projection_hook_identical_to_python_bdf():
+def test_interpreted_source_with_projection_and_t_eval():
     z0, zp0 = (v[:5] for v in initial_ggl())
-    opts = dict(rtol=1e-6, atol=1e-8, error_scale=[1, 1, 1, 1, 0])
-    res, ref = run_both(fun_index1, (0.0, 5.0), z0, zp0, G_ARR, project=project_index1,
-                        **opts)
-    assert res.success, res.message
-    assert_identical(res, ref)
-    assert np.abs(np.hypot(res.y[:, 0], res.y[:, 1]) - 1.0).max() < 1e-14
-    # Without the hook the solution drifts off the circle.
-    free = solve_dae_jit(fun_index1, (0.0, 5.0), z0, zp0, args=G_ARR, **opts)
-    assert np.abs(np.hypot(free.y[:, 0], free.y[:, 1]) - 1.0).max() > 1e-6
-
-
-@bitwise
-def test_t_eval_dense_output_identical_to_python_bdf():
-    # Interpolation inside the steps (compiled), the end point and t0 exactly.
-    y0 = np.ones(3)
-    t_eval = np.concatenate((np.linspace(0.0, 2.0, 57), [2.0 - 1e-9]))
-    t_eval.sort()
-    res, ref = run_both(fun_linear, (0.0, 2.0), y0, A_DECAY @ y0, A_DECAY.ravel(),
-                        rtol=1e-6, atol=1e-9, t_eval=t_eval)
+    opts = dict(args=G_ARR, project=project_index1, rtol=1e-6, atol=1e-8,
+                error_scale=[1, 1, 1, 1, 0], t_eval=np.linspace(0.0, 1.0, 23))
+    res = solve_dae_jit(fun_index1, (0.0, 1.0), z0, zp0, **opts)
+    ref = solve_dae_jit(fun_index1, (0.0, 1.0), z0, zp0, interpreted=True, **opts)
     assert res.success
-    np.testing.assert_array_equal(res.t, t_eval)
-    assert_identical(res, ref)
-    # A t_eval not containing t0 and many points inside one step, with tiny chunks.
-    t_eval = np.linspace(0.5, 0.5001, 40)
-    res, ref = run_both(fun_linear, (0.0, 2.0), y0, A_DECAY @ y0, A_DECAY.ravel(),
-                        t_eval=t_eval)
-    assert_identical(res, ref)
-    res3 = solve_dae_jit(fun_linear, (0.0, 2.0), y0, A_DECAY @ y0, args=A_DECAY.ravel(),
-                         t_eval=t_eval, chunk_steps=3)
-    assert_identical(res3, ref)
+    assert_same_run(res, ref, rtol=1e-13)
 
 
-@bitwise
-def test_andrews_minimal_identical_to_python_bdf():
+# ----------------------------------------------------------------------- references
+def test_linear_decay_against_expm():
+    # rtol 1e-8: the error in units of atol + rtol |y| stays below 40 (bound of
+    # test_linear.py for the same problem through solve_dae).
+    y0 = np.ones(3)
+    rtol, atol = 1e-8, 1e-11
+    for jac in (jac_linear, None):
+        res = solve_dae_jit(fun_linear, (0.0, 2.0), y0, A_DECAY @ y0, args=A_DECAY.ravel(),
+                            jac=jac, rtol=rtol, atol=atol)
+        assert res.success
+        y_true = np.array([expm(t * A_DECAY) @ y0 for t in res.t])
+        e = np.sqrt(np.mean(((res.y - y_true) / (atol + rtol * np.abs(y_true))) ** 2, axis=1))
+        assert e.max() < 40
+
+
+@pytest.mark.parametrize("t_end, y_ref, bound", [
+    (40.0, [0.7158270687, 9.185534764e-6, 0.2841637457], 1e-4),
+    (4e10, [5.20834518e-08, 2.08333818e-13, 9.99999948e-01], 1e-2)])
+def test_robertson_against_reference(t_end, y_ref, bound):
+    # References and bounds as test_robertson.py (Hairer & Wanner at t = 40; scipy's Radau
+    # at rtol 1e-12 at t = 4e10).
+    for jac in (jac_robertson, None):
+        res = solve_dae_jit(fun_robertson, (0.0, t_end), Y0_ROB, YP0_ROB, args=K_ROBERTSON,
+                            jac=jac, rtol=1e-6, atol=1e-10)
+        assert res.success, res.message
+        assert (np.abs(res.y[-1] - y_ref) / y_ref).max() < bound
+
+
+def test_andrews_minimal_against_test_set_reference():
+    # Andrews' squeezer (Hairer & Wanner; Test Set for IVP solvers): significant correct
+    # digits of the angles at t = 0.03 s, measured 5.82 at rtol 1e-8 (IDAS: 5.86); > 5.5.
     import validation.andrews_minimal as am
     p = am.load_parameters()
-    pv = am.parameter_vector(p)
     y0, yp0 = am.initial_values(p)
-    res, ref = run_both(am.residual_jit, (0.0, am.T_END), y0, yp0, pv, rtol=1e-8,
-                        atol=1e-8)
-    assert res.success, res.message
-    assert_identical(res, ref)
-    # Measured 5.89 significant digits (Python BDF alike); within 0.05 of it.
-    assert abs(am.scd(res.y[-1, :7], p["q_ref"]) - am.scd(ref.y[-1, :7], p["q_ref"])) < 0.05
-    assert am.scd(res.y[-1, :7], p["q_ref"]) > 5.5
-
-
-def test_andrews_minimal_scd_within_tolerance_of_python_bdf():
-    # Holds also without bitwise identity (NumPy power loop unavailable).
-    import validation.andrews_minimal as am
-    p = am.load_parameters()
-    y0, yp0 = am.initial_values(p)
-    res, ref = run_both(am.residual_jit, (0.0, am.T_END), y0, yp0, am.parameter_vector(p),
+    res = solve_dae_jit(am.residual_jit, (0.0, am.T_END), y0, yp0, args=am.parameter_vector(p),
                         rtol=1e-8, atol=1e-8)
     assert res.success, res.message
-    scd_jit = am.scd(res.y[-1, :7], p["q_ref"])
-    assert abs(scd_jit - am.scd(ref.y[-1, :7], p["q_ref"])) < 0.05
+    assert am.scd(res.y[-1, :7], p["q_ref"]) > 5.5
 
 
 def test_andrews_analytic_jacobian_matches_finite_differences():
@@ -345,13 +271,13 @@ def test_results_do_not_depend_on_chunk_steps():
                           error_scale=[1, 1, 1, 1, 0, 0], chunk_steps=c)
             for c in (1, 7, 2000)]
     for r in runs[1:]:
-        assert_identical(r, runs[0])
+        assert_same_run(r, runs[0])
     t_eval = np.linspace(0.0, 2.0, 101)
     runs = [solve_dae_jit(fun_ggl, (0.0, 2.0), z0, zp0, args=G_ARR, rtol=1e-6, atol=1e-8,
                           error_scale=[1, 1, 1, 1, 0, 0], t_eval=t_eval, chunk_steps=c)
             for c in (1, 7, 2000)]
     for r in runs[1:]:
-        assert_identical(r, runs[0])
+        assert_same_run(r, runs[0])
 
 
 @pytest.mark.parametrize("chunk_steps", [1, 7, 2000])
@@ -375,11 +301,6 @@ def test_callback_sees_every_point_and_stop_ends_the_run(chunk_steps):
     np.testing.assert_array_equal(np.array([s[1] for s in seen]), res.y)
     # Statistics as of the stopping point, whatever the chunk size.
     assert res.stats["n_steps"] == m - 1
-    f, _, _ = python_version(fun_linear, A_DECAY.ravel())
-    ref = solve_dae(f, (0.0, 2.0), y0, A_DECAY @ y0,
-                    callback=lambda t, y, yp: "stop" if t > 1.0 else None)
-    if NUMPY_POWER_LOOP:
-        assert_identical(res, ref)
 
 
 # ----------------------------------------------------------------------- failures
@@ -396,13 +317,6 @@ def test_nan_residual_fails_naming_component():
     assert 0.012 < res.t[-1] < 0.0123
     np.testing.assert_allclose(res.y[:, 0], np.exp(-res.t), rtol=1e-5)
     assert res.stats["n_newton_failures"] > 0
-    f, _, _ = python_version(fun_nan_after, np.array([0.0123, 1.0, np.nan]))
-    ref = solve_dae(f, (0.0, 1.0), [1.0, 1.0], [-1.0, -1.0], rtol=1e-6, atol=1e-9,
-                    component_names=names)
-    if NUMPY_POWER_LOOP:
-        assert_identical(res, ref)
-    else:
-        assert res.message == ref.message
 
 
 def test_inf_residual_without_names():
@@ -418,8 +332,6 @@ def test_max_steps_failure_and_default_args():
     assert res.status == "failed"
     assert res.message.startswith("Reached max_steps = 5 accepted steps at t = ")
     assert res.stats["n_steps"] == 5 and len(res.t) == 6
-    ref = solve_dae(lambda t, y, yp: yp + y, (0.0, 10.0), y0, -y0, max_steps=5)
-    assert res.message == ref.message
     ok = solve_dae_jit(fun_decay, (0.0, 10.0), y0, -y0)
     assert ok.success
     np.testing.assert_allclose(ok.y[-1], y0 * np.exp(-10.0), rtol=1e-3)
@@ -437,9 +349,6 @@ def test_min_step_failure_names_t_h_and_reason(rtol):
     assert "fell below the minimum step 0.05 s at t = " in res.message
     assert ("error test failed" if rtol == 1e-6 else "residual component 1 is NaN") in \
         res.message
-    f, _, _ = python_version(fun_nan_after, p)
-    ref = solve_dae(f, (0.0, 1.0), [1.0, 1.0], [-1.0, -1.0], min_step=0.05, rtol=rtol)
-    assert res.message == ref.message
 
 
 @njit(cache=True)
@@ -454,15 +363,13 @@ def test_singular_iteration_matrix_fails_clearly():
                         args=np.zeros(1), component_names=["x", "z"])
     assert res.status == "failed"
     assert "singular" in res.message and "'z'" in res.message and "t = 0" in res.message
-    f, _, _ = python_version(fun_singular, np.zeros(1))
-    ref = solve_dae(f, (0.0, 1.0), [1.0, 0.0], [-1.0, 0.0], component_names=["x", "z"])
-    assert res.message == ref.message
 
 
 def test_bad_arguments():
     y0 = np.array([1.0, 2.0])
-    with pytest.raises(ValueError, match="solve_dae"):
-        solve_dae_jit(fun_decay, (0.0, 1.0), y0, -y0, events=[lambda t, y, yp: y[0]])
+    with pytest.raises(ValueError, match="`events` and `watch`"):
+        solve_dae_jit(fun_decay, (0.0, 1.0), y0, -y0, events=[lambda t, y, yp: y[0]],
+                      watch=watch_levels, watch_directions=[-1, -1])
     with pytest.raises(ValueError, match="numba-jitted"):
         solve_dae_jit(lambda t, y, yp, a, out: None, (0.0, 1.0), y0, -y0)
     with pytest.raises(ValueError, match="`jac`"):
@@ -485,26 +392,47 @@ def watch_levels(t, y, yp, a, g):
     g[1] = y[0] + 10.0
 
 
-def test_watch_stops_where_solve_dae_locates_the_terminal_event():
-    """``watch``: compiled terminal events. On the linear decay the first component falls
-    through 0.5; the compiled run stops at the same time as ``solve_dae`` with the same
-    Python event (same steps, so to the root finder's 4 eps tolerance; asserted 1e-12),
-    stores the same points, and reports the event like it."""
-    from fmbs.integrate import Event
+def first_passage(y0, level):
+    """Time at which the first component of ``expm(A_DECAY t) y0`` falls to ``level``."""
+    return brentq(lambda t: (expm(t * A_DECAY) @ y0)[0] - level, 0.0, 5.0, xtol=1e-14)
 
+
+def test_watch_stops_at_the_analytic_crossing():
+    """``watch``: compiled terminal events. On the linear decay the first component falls
+    through 0.5 at the time found by brentq on ``expm``; at rtol 1e-8 the solution error is
+    ~1e-9 and |y0'| ~ 0.9, so the event time is within 1e-8 s (measured 1.3e-10)."""
     a = A_DECAY.ravel().copy()
     y0 = np.array([1.0, 0.5, 0.2])
     yp0 = A_DECAY @ y0
-    f, _, _ = python_version(fun_linear, a)
-    ref = solve_dae(f, (0.0, 5.0), y0, yp0, rtol=1e-8, atol=1e-10,
-                    events=[Event(lambda t, y, yp: y[0] - 0.5, terminal=True, direction=-1)])
     got = solve_dae_jit(fun_linear, (0.0, 5.0), y0, yp0, args=a, rtol=1e-8, atol=1e-10,
                         watch=watch_levels, watch_directions=[-1, -1])
+    assert got.success and got.event_index == 0
     assert got.message.startswith("Terminal event 0 occurred")
-    assert got.t_events[0][0] == pytest.approx(ref.t_events[0][0], rel=1e-12, abs=0)
+    assert abs(got.t_events[0][0] - first_passage(y0, 0.5)) < 1e-8
     assert got.t_events[1].size == 0
-    np.testing.assert_allclose(got.t, ref.t, rtol=1e-12)
-    np.testing.assert_allclose(got.y_events[0][0], ref.y_events[0][0], rtol=1e-10)
+    assert got.t[-1] == got.t_events[0][0] and abs(got.y[-1, 0] - 0.5) < 1e-12
     with pytest.raises(ValueError, match="watch_directions"):
         solve_dae_jit(fun_linear, (0.0, 5.0), y0, yp0, args=a, watch=watch_levels,
                       watch_directions=[2])
+
+
+def test_python_events_with_compiled_residual():
+    """``events`` of solve_dae_jit: Python event functions after each step of the compiled
+    loop. The non-terminal 0.8 crossing and the terminal 0.5 one at the analytic times (1e-8
+    s, as above); the same crossing through ``watch`` gives the same time (same steps, the
+    same root finder: to its 4 eps tolerance, asserted 1e-12 relative)."""
+    a = A_DECAY.ravel().copy()
+    y0 = np.array([1.0, 0.5, 0.2])
+    yp0 = A_DECAY @ y0
+    events = [Event(lambda t, y, yp: y[0] - 0.8, direction=-1),
+              Event(lambda t, y, yp: y[0] - 0.5, terminal=True, direction=-1)]
+    t_eval = np.linspace(0.0, 5.0, 501)
+    got = solve_dae_jit(fun_linear, (0.0, 5.0), y0, yp0, args=a, rtol=1e-8, atol=1e-10,
+                        events=events, t_eval=t_eval)
+    assert got.success and got.event_index == 1
+    assert abs(got.t_events[0][0] - first_passage(y0, 0.8)) < 1e-8
+    assert abs(got.t_events[1][0] - first_passage(y0, 0.5)) < 1e-8
+    np.testing.assert_array_equal(got.t, t_eval[t_eval <= got.t_events[1][0]])
+    watched = solve_dae_jit(fun_linear, (0.0, 5.0), y0, yp0, args=a, rtol=1e-8, atol=1e-10,
+                            watch=watch_levels, watch_directions=[-1, -1])
+    assert got.t_events[1][0] == pytest.approx(watched.t_events[0][0], rel=1e-12, abs=0)
