@@ -20,7 +20,10 @@ import functools
 
 import numpy as np
 from numba import njit, typeof, types
+from numba.core import cgutils
 from numba.core.dispatcher import Dispatcher
+from numba.experimental.function_type import _get_wrapper_address
+from numba.extending import intrinsic
 
 from . import bdf
 from .bdf import (
@@ -118,32 +121,65 @@ def function_types(args_type):
 
 
 def driver_signature(args_type):
-    """The signature `bdf.advance` is compiled for with ``args`` of type ``args_type``."""
-    fun_t, jac_t, project_t, watch_t = function_types(args_type)
-    return types.int64(fun_t, jac_t, project_t, watch_t, FACTOR_TYPE, SOLVE_TYPE, args_type,
-                       types.boolean, types.boolean, types.boolean, _VEC, types.int64[::1],
-                       _MAT, _VEC, _VEC, _MAT, _VEC, types.int32[::1], _MAT, _VEC, _VEC, _VEC,
-                       _VEC, _VEC, _VEC, _VEC, _VEC, _MAT, _MAT, types.int64[:, ::1], _VEC,
-                       _VEC, types.int64[::1])
+    """The signature the loop entry `advance_at` is compiled for with ``args`` of type
+    ``args_type``."""
+    return types.int64(types.int64[::1], args_type, types.boolean, types.boolean,
+                       types.boolean, _VEC, types.int64[::1], _MAT, _VEC, _VEC, _MAT, _VEC,
+                       types.int32[::1], _MAT, _VEC, _VEC, _VEC, _VEC, _VEC, _VEC, _VEC, _VEC,
+                       _MAT, _MAT, types.int64[:, ::1], _VEC, _VEC, types.int64[::1])
+
+
+def _function_value(kind):
+    """Intrinsic ``at(address, args)``: the first-class function value of slot ``kind`` (0
+    fun, 1 jac, 2 project, 3 watch, 4 factor, 5 solve) for ``args`` of its type, calling the
+    C wrapper at ``address`` (as fmbs/callbacks.py does for user functions)."""
+    @intrinsic
+    def at(typingctx, address, args):
+        ftype = (function_types(args) + (FACTOR_TYPE, SOLVE_TYPE))[kind]
+
+        def codegen(context, builder, sig, llargs):
+            value = cgutils.create_struct_proxy(ftype)(context, builder)
+            null = context.get_constant_null(types.voidptr)
+            value.c_addr = builder.inttoptr(llargs[0], null.type)
+            value.py_addr = null  # never boxed back to Python
+            value.jit_addr = null  # so calls go through c_addr
+            return value._getvalue()
+
+        return ftype(types.int64, args), codegen
+
+    return at
+
+
+_fun_at, _jac_at, _project_at, _watch_at, _factor_at, _solve_at = (
+    _function_value(k) for k in range(6))
+_advance = njit(cache=True)(bdf.advance)
+
+
+def advance_at(fptrs, args, use_jac, use_project, use_watch, fs, st, D, y, yp, JT, fw, iw,
+               wk, atol, es, i2, gamma, alpha, error_const, t_eval, out_t, out_y, out_yp,
+               out_c, g_old, g_new, g_dir):
+    """`bdf.advance` with its six functions given by the addresses ``fptrs`` (fun, jac,
+    project, watch, factor, solve): a call from Python unboxes one array instead of
+    converting six function objects (~0.3 ms each call)."""
+    return _advance(_fun_at(fptrs[0], args), _jac_at(fptrs[1], args),
+                    _project_at(fptrs[2], args), _watch_at(fptrs[3], args),
+                    _factor_at(fptrs[4], args), _solve_at(fptrs[5], args), args, use_jac,
+                    use_project, use_watch, fs, st, D, y, yp, JT, fw, iw, wk, atol, es, i2,
+                    gamma, alpha, error_const, t_eval, out_t, out_y, out_yp, out_c, g_old,
+                    g_new, g_dir)
 
 
 def loop_dispatcher():
-    """A dispatcher of the stepping loop `bdf.advance` (to query its disk cache)."""
-    return njit(cache=True)(bdf.advance)
+    """A dispatcher of the loop entry `advance_at` (to query its disk cache)."""
+    return njit(cache=True)(advance_at)
 
 
 _LOOPS = {}
 
 
 def loop(args_type):
-    """`bdf.advance` compiled for one type of ``args`` (and cached on disk), as its compiled
-    entry point: a call from Python then skips numba's typing of its arguments.
-
-    ``fun``, ``jac``, ``project``, ``watch`` and the linear solver's pair are first-class
-    function values in it, so the loop does not depend on them; the dispatcher's compilation
-    is disabled so that a call with numba dispatchers converts them to these types instead
-    of specialising the loop on them.
-    """
+    """`advance_at` compiled for one type of ``args`` (and cached on disk), as its compiled
+    entry point: a call from Python then skips numba's typing of its arguments."""
     entry = _LOOPS.get(args_type)
     if entry is None:
         sig = driver_signature(args_type)
@@ -152,6 +188,17 @@ def loop(args_type):
         dispatcher.disable_compile()
         entry = _LOOPS[args_type] = dispatcher.overloads[sig.args].entry_point
     return entry
+
+
+def _address(f, function_type):
+    """Address of the C wrapper of the compiled dispatcher ``f`` for ``function_type``."""
+    key = (f, function_type)
+    if key not in _ADDRESSES:
+        _ADDRESSES[key] = _get_wrapper_address(f, function_type.signature)
+    return _ADDRESSES[key]
+
+
+_ADDRESSES = {}
 
 
 @njit(cache=True)
@@ -395,10 +442,13 @@ class BDF:
                       np.empty((1, N_COUNTERS), dtype=np.int64))
         self._dense = None
         self.message = None
-        self._solver_pair = ((_interpreted(solver.factor), _interpreted(solver.solve))
-                             if interpreted else (solver.factor, solver.solve))
-        if not interpreted:
-            solver.compile()
+        if interpreted:
+            self._solver_pair = (_interpreted(solver.factor), _interpreted(solver.solve))
+            self._fptrs = None
+        else:
+            types_ = function_types(self._args_type) + (FACTOR_TYPE, SOLVE_TYPE)
+            self._fptrs = np.array([_address(f, ft) for f, ft in zip(
+                self._functions + (solver.factor, solver.solve), types_)], dtype=np.int64)
         if self._use[2]:
             self._g[0][:] = self.watch_values(t0, y, yp)
 
@@ -425,7 +475,6 @@ class BDF:
         if interpreted:
             f, j, p = calls.interpreted()
             self._functions = (f, j, p, _interpreted(_noop_watch))
-            self._loop = _interpreted(loop_dispatcher())
         else:
             args_t = _args_type(calls.handle)
             fun_t, jac_t, project_t, watch_t = function_types(args_t)
@@ -433,6 +482,7 @@ class BDF:
                              (python_project, project_t), (_noop_watch, watch_t)):
                 _compile_for(disp, ft, "fun", "", args_t)
             self._functions = (python_fun, python_jac, python_project, _noop_watch)
+            self._args_type = args_t
             self._loop = loop(args_t)
 
     def _set_jitted(self, fun, jac, project, watch, watch_directions, args, interpreted):
@@ -465,11 +515,9 @@ class BDF:
         watch = _noop_watch if watch is None else watch
         fun_entry = fun if interpreted else _entry(fun, fun_t)
         self._fun0 = lambda t, y, yp, out: fun_entry(t, y, yp, args, out)
-        if interpreted:
-            self._functions = (fun, jac, project, watch)
-            self._loop = _interpreted(loop_dispatcher())
-        else:
-            self._functions = (fun, jac, project, watch)
+        self._functions = (fun, jac, project, watch)
+        self._args_type = args_t
+        if not interpreted:
             self._loop = loop(args_t)
         self.watch_values = None
         if watch is not _noop_watch:
@@ -493,17 +541,17 @@ class BDF:
         st = self.st
         st[I_USE_TEVAL] = t_eval is not None
         st[I_CALL_STEPS] = max_steps
-        fun, jac, project, watch = self._functions
         use_jac, use_project, use_watch = self._use
         g_old, g_new, g_dir = self._g
-        factor, solve = self._solver_pair
         self._dense = None
-        return self._loop(fun, jac, project, watch, factor, solve, self._args, use_jac,
-                          use_project, use_watch, self.fs, st, self.D, self.y, self.yp,
-                          self.JT, self.fw, self.iw, self.wk, self.atol, self.es, self.i2,
-                          self.gamma, self.alpha, self.error_const,
-                          _NO_TIMES if t_eval is None else t_eval, out_t, out_y, out_yp,
-                          out_c, g_old, g_new, g_dir)
+        rest = (self._args, use_jac, use_project, use_watch, self.fs, st, self.D, self.y,
+                self.yp, self.JT, self.fw, self.iw, self.wk, self.atol, self.es, self.i2,
+                self.gamma, self.alpha, self.error_const,
+                _NO_TIMES if t_eval is None else t_eval, out_t, out_y, out_yp, out_c, g_old,
+                g_new, g_dir)
+        if self._fptrs is None:
+            return _interpreted(_advance)(*self._functions, *self._solver_pair, *rest)
+        return self._loop(self._fptrs, *rest)
 
     @property
     def python_error(self):
