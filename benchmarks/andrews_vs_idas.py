@@ -6,10 +6,11 @@ fmbs's BDF, side by side with CasADi's IDAS (SUNDIALS) on the same equations
 
 Columns: ``fmbs`` is the compiled BDF (`solve_dae_jit`) with the jitted residual and the
 finite-difference iteration matrix; ``fmbs+J`` the same with the analytic iteration matrix
-`jac_andrews` below (IDAS gets its exact Jacobian from CasADi); ``fmbs_py`` the Python BDF
-(`solve_dae`) on the same jitted residual. Wall times are the best of ``repeat`` runs of
-the integration alone: model set-up and numba compilation are excluded (a warm-up call
-first), IDAS's integrator object is built before timing. ``ratio`` is fmbs / IDAS.
+`jac_andrews` below (IDAS gets its exact Jacobian from CasADi); ``fmbs_py`` `solve_dae`, the
+same BDF calling the jitted residual as a Python function (through a C callback). Wall times
+are the best of ``repeat`` runs of the integration alone: model set-up and numba compilation
+are excluded (a warm-up call first), IDAS's integrator object is built before timing.
+``ratio`` is fmbs / IDAS.
 """
 
 import argparse

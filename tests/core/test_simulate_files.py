@@ -12,7 +12,7 @@ from fmbs import Results
 
 
 def raising_at(t_stop, exc):
-    """An event function (Python BDF loop) that raises `exc` once t passes t_stop, as a
+    """A Python event function (evaluated after each step) that raises `exc` past t_stop, as a
     Ctrl-C or a broken model function would in the middle of a run."""
     def fun(t, q, v, lam):
         if t > t_stop:
