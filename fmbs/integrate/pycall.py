@@ -17,8 +17,8 @@ import ctypes
 
 import numpy as np
 from numba import njit, types
-from numba.core import cgutils
-from numba.extending import intrinsic
+
+from ..callbacks import function_at
 
 H_FUN, H_JAC, H_PROJECT = 0, 1, 2
 
@@ -32,30 +32,9 @@ _JAC_C = ctypes.CFUNCTYPE(None, _c_f64, _c_ptr, _c_ptr, _c_f64, _c_ptr, _c_i64)
 _PROJECT_C = ctypes.CFUNCTYPE(None, _c_f64, _c_ptr, _c_ptr, _c_i64)
 
 
-def _function_at(signature):
-    """Intrinsic ``at(address)``: the first-class function value of ``signature`` that calls
-    the C function at ``address`` (as fmbs/callbacks.py does for user functions; integrate
-    is below it and imports nothing of fmbs)."""
-    ftype = types.FunctionType(signature)
-
-    @intrinsic
-    def at(typingctx, address):
-        def codegen(context, builder, sig, args):
-            value = cgutils.create_struct_proxy(ftype)(context, builder)
-            null = context.get_constant_null(types.voidptr)
-            value.c_addr = builder.inttoptr(args[0], null.type)
-            value.py_addr = null
-            value.jit_addr = null
-            return value._getvalue()
-
-        return ftype(types.int64), codegen
-
-    return at
-
-
-_fun_at = _function_at(_FUN_SIG)
-_jac_at = _function_at(_JAC_SIG)
-_project_at = _function_at(_PROJECT_SIG)
+_fun_at = function_at(_FUN_SIG)
+_jac_at = function_at(_JAC_SIG)
+_project_at = function_at(_PROJECT_SIG)
 
 
 @njit(cache=True)
