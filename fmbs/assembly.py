@@ -63,10 +63,10 @@ def describe_rows(system, rows, values=None):
     return "; ".join(out)
 
 
-def _scaled_terms(system, t, q, v, rows, sw):
-    """Φ and the weighted Jacobian G·diag(√w) of ``rows`` at q (see ``tangent_weights``)."""
-    system.keep_rows = rows
-    phi, G, _, _ = system.constraint_terms(t, q, v)
+def _scaled_terms(system, t, q, v, state, sw):
+    """Φ and the weighted Jacobian G·diag(√w) of the rows of ``state`` (a system.SwitchState)
+    at q (see ``tangent_weights``)."""
+    phi, G, _, _ = system.constraint_terms(t, q, v, state)
     return phi, G * sw
 
 
@@ -85,7 +85,7 @@ def axis_sense(system, rows):
     return out
 
 
-def _escape_saddle(system, t, q, v, rows, sw, phi, Js):
+def _escape_saddle(system, t, q, v, state, sw, phi, Js):
     """A step along the most negative curvature of F = ½|Φ|² when the Gauss–Newton gradient
     JᵀΦ vanishes with Φ ≠ 0 (Nocedal & Wright, *Numerical Optimization*, §4.3, the "hard
     case"): the Hessian JᵀJ + Σ Φ_i ∇²Φ_i by central differences of the gradient. Returns the
@@ -99,7 +99,7 @@ def _escape_saddle(system, t, q, v, rows, sw, phi, Js):
         for sgn in (1.0, -1.0):
             dx = np.zeros(sw.size)
             dx[k] = sgn * h * sw[k]
-            p, J = _scaled_terms(system, t, apply_increment(q, dx, system), v, rows, sw)
+            p, J = _scaled_terms(system, t, apply_increment(q, dx, system), v, state, sw)
             g.append(J[:, free].T @ p)
         H[:, c] = (g[0] - g[1]) / (2 * h)
     lam, vec = np.linalg.eigh(0.5 * (H + H.T))
@@ -114,8 +114,8 @@ def _escape_saddle(system, t, q, v, rows, sw, phi, Js):
         trial = []
         for sgn in (1.0, -1.0):
             qs = apply_increment(q, sgn * alpha * d * sw, system)
-            p = _scaled_terms(system, t, qs, v, rows, sw)[0]
-            sense = sum(axis_sense(system, rows).values())
+            p = _scaled_terms(system, t, qs, v, state, sw)[0]
+            sense = sum(axis_sense(system, state.rows).values())
             trial.append((0.5 * p @ p, -sense, sgn, qs))
         # the lower F; on a tie (a symmetric saddle) the direction that keeps joint axes aligned
         F_best = min(trial[0][0], trial[1][0])
@@ -127,9 +127,10 @@ def _escape_saddle(system, t, q, v, rows, sw, phi, Js):
     return None
 
 
-def assemble_positions(system, q, keep, tol, t=0.0, rows=None):
+def assemble_positions(system, q, keep, tol, t=0.0, rows=None, state=None):
     """Solve Φ(q, t) = 0 over ``rows`` (default: the permanent rows, those not switched by
-    events) for the weighted minimum-norm correction of q; returns q.
+    events) for the weighted minimum-norm correction of q; returns q. ``state``: the run's
+    switch state (system.SwitchState; its hold values), default the System's.
 
     Levenberg–Marquardt (Madsen, Nielsen & Tingleff, *Methods for Non-Linear Least Squares
     Problems*, 2004, Alg. 3.16: damping μ from the gain ratio) on the tangent increments, so a
@@ -138,11 +139,12 @@ def assemble_positions(system, q, keep, tol, t=0.0, rows=None):
     (``_escape_saddle``), and a least-squares minimum is an error naming the equations not
     satisfied with their residuals."""
     rows = system.permanent_rows if rows is None else rows
+    state = (system.state() if state is None else state).with_rows(rows)
     v = np.zeros(system.nv)
     sw = np.sqrt(tangent_weights(system, keep))
     length = max(1.0, float(np.abs(q[:7 * system.n_bodies].reshape(-1, 7)[:, :3]).max()))
     target = tol * length
-    phi, Js = _scaled_terms(system, t, q, v, rows, sw)
+    phi, Js = _scaled_terms(system, t, q, v, state, sw)
     mu, nu, escapes, it = None, 2.0, 0, 0
     stalled = False
     for it in range(1, MAX_ITERATIONS + 1):
@@ -156,19 +158,20 @@ def assemble_positions(system, q, keep, tol, t=0.0, rows=None):
         stationary = np.abs(g).max() <= 1e-12 * max(np.sqrt(A_diag.max()), 1e-300) * np.sqrt(
             2 * F)
         if stationary or stalled:
-            q_new = _escape_saddle(system, t, q, v, rows, sw, phi, Js) if escapes < 5 else None
+            q_new = (_escape_saddle(system, t, q, v, state, sw, phi, Js) if escapes < 5
+                     else None)
             if q_new is None:
                 break
             escapes += 1
             stalled, mu, nu = False, None, 2.0
             q = q_new
-            phi, Js = _scaled_terms(system, t, q, v, rows, sw)
+            phi, Js = _scaled_terms(system, t, q, v, state, sw)
             continue
         n = Js.shape[1]
         aug = np.vstack([Js, np.sqrt(mu) * np.eye(n)])
         hstep = np.linalg.lstsq(aug, np.concatenate([-phi, np.zeros(n)]), rcond=None)[0]
         q_new = apply_increment(q, hstep * sw, system)
-        phi_new, Js_new = _scaled_terms(system, t, q_new, v, rows, sw)
+        phi_new, Js_new = _scaled_terms(system, t, q_new, v, state, sw)
         predicted = 0.5 * hstep @ (mu * hstep - g)
         rho = (F - 0.5 * phi_new @ phi_new) / predicted if predicted > 0 else -1.0
         if rho > 0:
@@ -180,7 +183,6 @@ def assemble_positions(system, q, keep, tol, t=0.0, rows=None):
             nu *= 2.0
         # no progress possible in double precision: treat as stationary
         stalled = np.abs(hstep).max() <= 1e-14 * max(1.0, np.abs(q).max()) or mu > 1e30
-    system.keep_rows = rows
     bad = np.flatnonzero(np.abs(phi) > target)
     order = bad[np.argsort(-np.abs(phi[bad]))][:6]
     why = ("the constraint equations have no solution near the initial poses (a "
@@ -212,9 +214,10 @@ def independent_rows(G):
     return np.array(keep, dtype=np.int64)
 
 
-def project_velocities(system, t, q, v, keep=()):
-    """Minimum kinetic energy change of v satisfying G v + Φ_t = 0 (kept bodies unchanged)."""
-    _, G, phit, _ = system.constraint_terms(t, q, v)
+def project_velocities(system, t, q, v, keep=(), state=None):
+    """Minimum kinetic energy change of v satisfying G v + Φ_t = 0 on the rows of ``state``
+    (a system.SwitchState; default: the independent rows), kept bodies unchanged."""
+    _, G, phit, _ = system.constraint_terms(t, q, v, state)
     if G.shape[0] == 0:
         return v
     Minv = np.empty(system.nv)
@@ -282,8 +285,7 @@ def assemble_initial_state(system, bodies, keep, tol=1e-10, move_tol=1e-6):
         v[6 * b + 3:6 * b + 6] = w_B
     if system.n_rows_full:
         q = assemble_positions(system, q, keep, tol)
-        system.keep_rows = system.permanent_rows
-        phi, G, _, _ = system.constraint_terms(0.0, q, v)
+        phi, G, _, _ = system.constraint_terms(0.0, q, v, system.state(system.permanent_rows))
         rows = system.permanent_rows[independent_rows(G)]
         removed = np.setdiff1d(system.permanent_rows, rows)
         length = max(1.0, float(np.abs(q[:7 * nb].reshape(-1, 7)[:, :3]).max()))

@@ -113,8 +113,9 @@ def _family(system, name):
     return found[0] if found else None
 
 
-def family_arrays(system):
-    """Parameter tuples of the built-in force families (empty arrays where absent)."""
+def family_arrays(system, state=None):
+    """Parameter tuples of the built-in force families (empty arrays where absent); the user
+    forces' parameters those of ``state`` (a system.SwitchState) if given."""
     s = _family(system, "spring_damper")
     spring = ((s.mi, s.mj, s.k, s.c, s.l0, s.f0, s.tk.x, s.tk.y, s.tk.offsets, s.tc.x, s.tc.y,
                s.tc.offsets) if s else
@@ -138,7 +139,7 @@ def family_arrays(system):
     applied = ((a.mk, a.fidx, a.follower) if a else
                (_empty(0, dtype=I64), _empty(0, 6, dtype=I64), _empty(0, dtype=np.bool_)))
     u = _family(system, "user")
-    user = (u.kernel_arrays() if u else
+    user = (u.kernel_arrays(None if state is None else state.user_params) if u else
             (_empty(0, dtype=I64), _empty(0, dtype=I64), _empty(0, dtype=I64),
              _empty(0, dtype=I64), _empty(0, 1), _empty(0, dtype=I64), _empty(1, dtype=I64)))
     channels = []
@@ -152,15 +153,18 @@ def family_arrays(system):
 def build_args(dae):
     """``args`` of the compiled functions for a MultibodyDAE: the handle of the arrays of
     `LAYOUT` (an int64 array, kernel_args.py), which also holds the addresses of the user
-    functions' C callbacks and of the system's `variant`, and keeps them alive."""
+    functions' C callbacks and of the system's `variant`, and keeps them alive. The rows,
+    the user forces' parameters, the time functions' coefficients and the switch codes are
+    those of the DAE's run state (``dae.state``, a system.SwitchState), not the System's."""
     s = dae.system
+    st = dae.state
     L = dae.L
-    fams, chans = family_arrays(s)
+    fams, chans = family_arrays(s, st)
     tf = s.time_functions
     model = (s.mass, s.J, s.gravity, s.marker_body, s.marker_s, s.marker_R, s.row_kind,
-             s.row_mi, s.row_mj, s.row_ai, s.row_bj, s.row_drv, s.keep_rows, tf.breaks,
-             tf.coeffs, tf.first_piece, tf.harmonics, s.w_mask, s.spin_body, s.spin_axis,
-             s.row_fun, s.uparams, s.constraint_addr)
+             s.row_mi, s.row_mj, s.row_ai, s.row_bj, s.row_drv, st.rows, tf.breaks,
+             st.tf_coeffs, tf.first_piece, tf.harmonics, s.w_mask, s.spin_body, s.spin_axis,
+             s.row_fun, st.constraint_params, s.constraint_addr)
     scratch = (s._r, s._R, s._vel, s._w, s._wc, s._mP, s._mA, s._mS, s._mV, s._mW, s._phi,
                s._G, s._phit, s._gamma, s._fvals, s._f, np.zeros(L.n), np.zeros(L.n),
                np.zeros(L.n))
@@ -191,7 +195,7 @@ def build_args(dae):
     return pack(LAYOUT, dict(
         model=model, spring_damper=spring, bushing=bushing, bump_stop=stop,
         bilinear_damper=damper, applied=applied, user=user, channels=chans, scratch=scratch,
-        layout=(layout,), jacobian=jac, flex=flex, switch=s.switch_spec,
+        layout=(layout,), jacobian=jac, flex=flex, switch=st.switch,
         variant=(np.array([c.address for c in callbacks], dtype=I64),)),
         keep=(callbacks, s.ufuns, u.funs if u else ()))
 

@@ -84,7 +84,9 @@ class MultibodyDAE:
     """The residual of one formulation of a ``System`` plus what the integrator needs."""
 
     def __init__(self, system, formulation="ggl", *, accelerations=False, multipliers=False,
-                 project_tol=1e-12):
+                 project_tol=1e-12, state=None):
+        """``state``: the run's switch state (system.SwitchState: the constraint rows of the
+        DAE and the parameters the switches change); default: the System's own."""
         if formulation not in FORMULATIONS:
             raise ValueError(f"`formulation` must be one of {FORMULATIONS}, got "
                              f"{formulation!r}.")
@@ -92,8 +94,10 @@ class MultibodyDAE:
             raise ValueError("the system was finalized with assemble=False; it has no "
                              "consistent initial state. Pass q0 and v0 explicitly.")
         self.system = system
+        self.state = system.state() if state is None else state
+        self.rows = self.state.rows
         self.formulation = formulation
-        self.L = Layout(system.nq, system.nv, system.n_constraints, system.n_bodies,
+        self.L = Layout(system.nq, system.nv, self.rows.size, system.n_bodies,
                         formulation, accelerations)
         self.accelerations = accelerations
         self.multipliers = multipliers
@@ -157,7 +161,7 @@ class MultibodyDAE:
         return mask
 
     def component_names(self):
-        names = self.system.coordinate_names()
+        names = self.system.coordinate_names(self.rows)
         out = [f"q[{n}]" for n in names["q"]] + [f"v[{n}]" for n in names["v"]]
         if self.accelerations:
             out += [f"a[{n}]" for n in names["v"]]
@@ -170,11 +174,11 @@ class MultibodyDAE:
     def initial_values(self, q0=None, v0=None, t0=0.0):
         """Consistent y0, y'0 from (q0, v0) (default: the assembled state of the system)."""
         sys_ = self.system
-        q0 = sys_.q0 if q0 is None else np.asarray(q0, dtype=float)
-        v0 = sys_.v0 if v0 is None else np.asarray(v0, dtype=float)
+        q0 = np.array(sys_.q0 if q0 is None else q0, dtype=float)  # writable copies: the
+        v0 = np.array(sys_.v0 if v0 is None else v0, dtype=float)  # kernels' argument types
         if q0.shape != (sys_.nq,) or v0.shape != (sys_.nv,):
             raise ValueError(f"`q0` must have shape ({sys_.nq},) and `v0` ({sys_.nv},).")
-        a0, lam0 = sys_.accelerations(t0, q0, v0)
+        a0, lam0 = sys_.accelerations(t0, q0, v0, state=self.state)
         L = self.L
         y0 = np.zeros(L.n)
         yp0 = np.zeros(L.n)
@@ -232,7 +236,7 @@ class MultibodyDAE:
                 rows_of[b].append(L.sl_mue.start + b)
         for i, b in enumerate(sys_.spin_body):
             rows_of[b].append(7 * nb + i)
-        for r_red, r in enumerate(sys_.keep_rows):
+        for r_red, r in enumerate(self.rows):
             for b in {sys_.marker_body[sys_.row_mi[r]], sys_.marker_body[sys_.row_mj[r]]}:
                 if b >= 0:
                     rows_of[b].append(L.sl_lam.start + r_red)

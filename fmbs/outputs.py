@@ -161,14 +161,18 @@ def channel_specs(system):
 
 
 class OutputRecorder:
-    """Evaluates all channels at (t, q, v, λ); keeps the last joint angles to unwrap them."""
+    """Evaluates all channels at (t, q, v, λ); keeps the last joint angles to unwrap them.
+    ``state``: the run's switch state (system.SwitchState), whose rows are those of λ;
+    default: the System's own."""
 
-    def __init__(self, system):
+    def __init__(self, system, state=None):
         self.system = system
+        self.state = system.state() if state is None else state
+        self.rows = self.state.rows
         model = system.model
         self.specs = channel_specs(system)
         self.joints = []
-        kept = set(system.keep_rows.tolist())
+        kept = set(self.rows.tolist())
         self.non_unique = []
         for name, j in model.joints.items():
             s, e = system.joint_row_ranges[name]
@@ -187,9 +191,10 @@ class OutputRecorder:
         self._angles = {}
         self._compiled_args = None
         if system.q0 is not None:
-            self._compiled_args = compiled.build_args(MultibodyDAE(system, "index1"))
+            self._compiled_args = compiled.build_args(MultibodyDAE(system, "index1",
+                                                                   state=self.state))
             self._evaluate_system = compiled.entry_point(
-                compiled.evaluate_system, 0.0, system.q0, system.v0,
+                compiled.evaluate_system, 0.0, np.zeros(system.nq), np.zeros(system.nv),
                 np.zeros(system.n_rows_full), self._compiled_args)
         self._j_start = np.array([rows[0] for _, _, rows in self.joints], dtype=np.int64)
         self._j_stop = np.array([rows[-1] + 1 for _, _, rows in self.joints], dtype=np.int64)
@@ -273,18 +278,18 @@ class OutputRecorder:
         """All channels at (t, q, v, λ) as one flat row (layout of ``_layout``); joint angles
         raw, ``channels`` unwraps them."""
         s = self.system
-        lam_full = s._lam_full(lam)
+        lam_full = s._lam_full(lam, self.rows)
         if self._compiled_args is not None:
             self._evaluate_system(float(t), q, v, lam_full, self._compiled_args)
         else:
             s._kinematics(q, v)
-            s._constraints_full(t)
-            s._forces_kinematics_done(t, lam_full)
+            s._constraints_full(t, self.state)
+            s._forces_kinematics_done(t, lam_full, self.state)
         _body_joint_channels(q, s.com, s._r, s._R, s._vel, s._w, s.spin_body, s.spin_axis,
                              s.marker_body, s._mP, s._mA, s._G, lam_full, self._j_start,
                              self._j_stop, self._j_mi, self._j_mj, s.mass, s.J, s.gravity,
                              self._body_out, self._joint_out, self._energy)
-        phi = s._phi[s.keep_rows]
+        phi = s._phi[self.rows]
         parts = [self._body_out.ravel(), self._joint_out.ravel(), -lam_full[self._drv_rows],
                  -lam_full[self._holding_rows]]
         parts += [ch.ravel() for ch in s._ch]
@@ -299,7 +304,8 @@ class OutputRecorder:
                   [np.abs(phi).max() if phi.size else 0.0]]
         if self._derived.size:
             self._user.evaluate_outputs(t, s.marker_body_force, s._mP, s._mA, s._mV, s._mW,
-                                        s._R_f, s._w, s._wc, lam_full, self._derived)
+                                        s._R_f, s._w, s._wc, lam_full, self._derived,
+                                        self.state.user_params)
             parts.append(self._derived)
         parts.append(self._balance.point(t, v, lam_full, kinetic, gravity, strain))
         return np.concatenate(parts)

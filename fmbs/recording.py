@@ -99,18 +99,20 @@ class Recording:
         self.blocks = []  # flushed blocks of an in-memory run: (t, q, v, lam, channels)
         self.t_last = None
 
-    def start(self):
+    def start(self, state=None):
         """Build the channel recorder, open the HDF5 stream and the progress bar; returns
-        ``info`` (simulate adds the switch log to it)."""
+        ``info`` (simulate adds the switch log to it). ``state``: the run's switch state
+        (system.SwitchState) on the rows of the results' multipliers; default the System's."""
         s = self.system
-        self.recorder = OutputRecorder(s)
+        self.recorder = OutputRecorder(s, state)
+        rows = self.recorder.rows
         self.info.update(removed_constraint_equations=[f"{el}.{eq}" for el, eq in
                                                        s.removed_rows],
                          non_unique_reactions=self.recorder.non_unique, status="running")
         # the names of the results' layout (a switched run returns to its own rows at the end)
-        self.names = s.coordinate_names()
+        self.names = s.coordinate_names(rows)
         if self.out is not None:
-            self.writer = ResultsWriter(self.out, nq=s.nq, nv=s.nv, nlam=s.n_constraints,
+            self.writer = ResultsWriter(self.out, nq=s.nq, nv=s.nv, nlam=rows.size,
                                         coordinate_names=self.names,
                                         channel_specs=self.recorder.specs, info=self.info)
         if self.progress:

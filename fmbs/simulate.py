@@ -174,14 +174,16 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, q0, 
     solution and the wall time [s]."""
     switches = (Switches(system) if system.switched_friction or system.unilateral_rows
                 else None)
-    if switches is not None:  # results hold every stick row's multiplier (0 while slipping)
-        switches.use_rows(switches.layout)
+    # the run's state (system.SwitchState), shared by its DAEs and the recorder; the results
+    # of a switched run hold every stick row's multiplier (0 while slipping)
+    state = (system.state() if switches is None
+             else switches.state.with_rows(switches.layout))
     dae = MultibodyDAE(system, formulation, accelerations=accelerations,
-                       multipliers=multipliers)
+                       multipliers=multipliers, state=state)
     y0, yp0 = dae.initial_values(q0, v0, t0)
     for msg in zone_tolerance_warnings(system, rtol, atol, dae.unpack(y0)[1]):
         warnings.warn(msg, RuntimeWarning, stacklevel=3)
-    info = recording.start()
+    info = recording.start(state)
     store_point = recording.store_point
 
     def store(t, y, yp):
@@ -190,17 +192,14 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, q0, 
     warmup.join()  # the solver's kernels, if a second process compiles them (warmup.py)
     wall = time.perf_counter()
     if switches is not None:
-        q0 = system.q0 if q0 is None else np.asarray(q0, dtype=float)
-        v0 = system.v0 if v0 is None else np.asarray(v0, dtype=float)
-        try:
-            sol, user_t_events = _integrate_switched(
-                switches, system, formulation, dict(accelerations=accelerations,
-                                                    multipliers=multipliers),
-                t0, t_end, q0, v0, events, t_eval, store_point,
-                dict(rtol=rtol, max_step=max_step, max_order=max_order,
-                     first_step=first_step), atol)
-        finally:  # the system's own rows again, also when the run raised
-            switches.use_rows(switches.base_rows)
+        q0 = np.array(system.q0 if q0 is None else q0, dtype=float)
+        v0 = np.array(system.v0 if v0 is None else v0, dtype=float)
+        sol, user_t_events = _integrate_switched(
+            switches, system, formulation, dict(accelerations=accelerations,
+                                                multipliers=multipliers),
+            t0, t_end, q0, v0, events, t_eval, store_point,
+            dict(rtol=rtol, max_step=max_step, max_order=max_order,
+                 first_step=first_step), atol)
         info["switches"] = [dict(t=t, element=e, state=st, direction=d)
                             for t, e, st, d in switches.log]
         sol.t_events = user_t_events
@@ -269,7 +268,7 @@ def _integrate_switched(switches, system, formulation, dae_options, t0, t_end, q
         switches.use_rows(rows)
         key = tuple(rows.tolist())
         if key not in daes:
-            daes[key] = MultibodyDAE(system, formulation, **dae_options)
+            daes[key] = MultibodyDAE(system, formulation, state=switches.state, **dae_options)
         dae = daes[key]
         y0, yp0 = dae.initial_values(q, v, t)
 
@@ -299,12 +298,10 @@ def _integrate_switched(switches, system, formulation, dae_options, t0, t_end, q
                 return None
             last["t"] = t_
             q_, v_, lam = dae.unpack(y)
-            switches.use_rows(switches.layout)  # the recorder reads the results' layout
-            store_point(t_, q_, v_, switches.to_layout(lam, rows))
-            switches.use_rows(rows)
+            store_point(t_, q_, v_, switches.to_layout(lam, rows))  # the results' layout
             return None
 
-        jam = self_locking_message(system, t, q, v)
+        jam = self_locking_message(system, t, q, v, switches.state)
         if jam is not None:  # a sliding element with no consistent state: stop here
             callback(t, y0, yp0)
             sol = _failed_at_start(jam)
@@ -344,8 +341,8 @@ def _integrate_switched(switches, system, formulation, dae_options, t0, t_end, q
         if sol.success and sol.event_index >= 0:
             fired = sol.event_index
         elif not sol.success and len(sol.t):  # why Newton failed, if it is this
-            sol.message = self_locking_message(system, sol.t[-1],
-                                               *dae.unpack(sol.y[-1])[:2]) or sol.message
+            sol.message = self_locking_message(system, sol.t[-1], *dae.unpack(sol.y[-1])[:2],
+                                               switches.state) or sol.message
         if fired is None and sol.success and t_seg < t_end:  # at a break: on from there
             t = t_seg
             q, v, _ = (a.copy() for a in dae.unpack(sol.y[-1]))

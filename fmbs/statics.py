@@ -61,9 +61,9 @@ class StaticEquilibrium:
     attempts: list = field(default_factory=list)  # [(method, iterations, converged)]
 
 
-def _residual(system, t, q, lam, v0):
-    phi, G, _, _ = system.constraint_terms(t, q, v0)
-    f = system._forces_kinematics_done(t, system._lam_full(lam))
+def _residual(system, t, q, lam, v0, state):
+    phi, G, _, _ = system.constraint_terms(t, q, v0, state)
+    f = system._forces_kinematics_done(t, system._lam_full(lam, state.rows), state)
     return np.concatenate([f - G.T @ lam, phi])
 
 
@@ -92,7 +92,7 @@ def static_equilibrium(system, *, t=0.0, q0=None, force_tol=1e-10, position_tol=
         return _solve(system, t, q, force_tol, position_tol, **opts)
     from .switching import GAP_TOL, Switches
 
-    sw = Switches(system)
+    sw = Switches(system)  # the switch state of this solve (system.SwitchState)
     v0 = np.zeros(system.nv)
     for k, it in enumerate(sw.items):
         if it["type"] == "contact":
@@ -103,45 +103,42 @@ def static_equilibrium(system, *, t=0.0, q0=None, force_tol=1e-10, position_tol=
         else:
             it["params"][STATE] = 0.0
             sw._hold(it, sw._relative(it, t, q, v0)[0])
-    try:
-        for _ in range(len(sw.items) + 1):
-            rows = sw.active_rows()
-            sw.use_rows(rows)
-            eq = _solve(system, t, q, force_tol, position_tol, **opts)
-            lam_full = sw._lam_full(eq.lam, rows)
-            pulling = [(lam_full[it["row"]], k) for k, it in enumerate(sw.items)
-                       if it["type"] == "contact" and it["closed"] and lam_full[it["row"]] > 0]
-            if not pulling:
-                break
-            sw.items[max(pulling)[1]]["closed"] = False  # the contact that pulls most
-        for it in sw.items:
-            if it["type"] == "friction" and it["row"] is not None:
-                margin = sw._margin(it, lam_full)
-                if margin < 0:
-                    raise ValueError(
-                        f"static equilibrium of '{system.name}': joint friction "
-                        f"'{it['name']}' would have to hold {abs(lam_full[it['row']]):.6g} "
-                        f"beyond its capacity μ_s N = {abs(lam_full[it['row']]) + margin:.6g}:"
-                        f" the joint slips, there is no equilibrium with it stuck.")
-        eq.rows = rows
-        return eq
-    finally:
-        sw.use_rows(sw.base_rows)
+    for _ in range(len(sw.items) + 1):
+        rows = sw.active_rows()
+        sw.use_rows(rows)
+        eq = _solve(system, t, q, force_tol, position_tol, state=sw.state, **opts)
+        lam_full = sw._lam_full(eq.lam, rows)
+        pulling = [(lam_full[it["row"]], k) for k, it in enumerate(sw.items)
+                   if it["type"] == "contact" and it["closed"] and lam_full[it["row"]] > 0]
+        if not pulling:
+            break
+        sw.items[max(pulling)[1]]["closed"] = False  # the contact that pulls most
+    for it in sw.items:
+        if it["type"] == "friction" and it["row"] is not None:
+            margin = sw._margin(it, lam_full)
+            if margin < 0:
+                raise ValueError(
+                    f"static equilibrium of '{system.name}': joint friction "
+                    f"'{it['name']}' would have to hold {abs(lam_full[it['row']]):.6g} "
+                    f"beyond its capacity μ_s N = {abs(lam_full[it['row']]) + margin:.6g}:"
+                    f" the joint slips, there is no equilibrium with it stuck.")
+    eq.rows = rows
+    return eq
 
 
 class _Problem:
     """The scaled equations of one solve: residual, Jacobian, tolerances."""
 
-    def __init__(self, system, t, force_tol, position_tol):
-        self.system, self.t = system, t
-        self.nv, self.m = system.nv, system.n_constraints
+    def __init__(self, system, t, force_tol, position_tol, state):
+        self.system, self.t, self.state = system, t, state
+        self.nv, self.m = system.nv, state.rows.size
         self.v0 = np.zeros(self.nv)
         self.weight = max(1.0, float(np.sum(system.mass) * np.linalg.norm(system.gravity)))
         self.scale = np.concatenate([np.full(self.nv, 1.0 / self.weight), np.ones(self.m)])
         self.force_tol, self.position_tol = force_tol, position_tol
 
     def residual(self, q, lam):
-        return _residual(self.system, self.t, q, lam, self.v0)
+        return _residual(self.system, self.t, q, lam, self.v0, self.state)
 
     def jacobian(self, q, lam, res):
         nv, m = self.nv, self.m
@@ -168,7 +165,7 @@ class _Problem:
         res = self.residual(q, np.zeros(self.m))
         if not self.m:
             return np.zeros(0)
-        G = self.system.constraint_terms(self.t, q, self.v0)[1]
+        G = self.system.constraint_terms(self.t, q, self.v0, self.state)[1]
         return np.linalg.lstsq(G.T, res[:self.nv], rcond=None)[0]
 
 
@@ -226,7 +223,7 @@ def _reduced_eigenvalues(pb, q, lam, vectors=False):
     system = pb.system
     res = pb.residual(q, lam)
     K = -pb.jacobian(q, lam, res)[:pb.nv, :pb.nv]
-    G = system.constraint_terms(pb.t, q, pb.v0)[1]
+    G = system.constraint_terms(pb.t, q, pb.v0, pb.state)[1]
     N = null_space(G) if pb.m else np.eye(pb.nv)
     if N.shape[1] == 0:
         return (np.zeros(0), np.zeros((pb.nv, 0))) if vectors else np.zeros(0)
@@ -316,9 +313,12 @@ def _dynamic_relaxation(pb, q, lam, mode=None):
     return q, lam, total, False, f"not at rest after {RELAX_ROUNDS} runs of {RELAX_TIME:g}/ω"
 
 
-def _solve(system, t, q, force_tol, position_tol, methods=METHODS, require_stable=False):
-    """The ``methods`` in turn on the rows ``system.keep_rows`` from ``q`` (module doc)."""
-    pb = _Problem(system, t, force_tol, position_tol)
+def _solve(system, t, q, force_tol, position_tol, methods=METHODS, require_stable=False,
+           state=None):
+    """The ``methods`` in turn on the rows of ``state`` (a system.SwitchState; default: the
+    System's independent rows) from ``q`` (module doc)."""
+    state = system.state() if state is None else state
+    pb = _Problem(system, t, force_tol, position_tol, state)
     lam0 = pb.least_squares_multipliers(q)
     attempts, notes, ok = [], [], False
     for method in methods:
@@ -337,8 +337,8 @@ def _solve(system, t, q, force_tol, position_tol, methods=METHODS, require_stabl
             break
     if not ok:
         res = pb.residual(q1, lam)
-        names = system.coordinate_names()["v"] + [f"constraint {a}.{b}"
-                                                 for a, b in system.constraint_labels]
+        names = system.coordinate_names()["v"] + [
+            f"constraint {a}.{b}" for a, b in (system.row_labels_full[i] for i in state.rows)]
         k = int(np.argmax(np.abs(res * pb.scale)))
         raise ValueError(f"static equilibrium of '{system.name}' not found by "
                          f"{', '.join(methods)} ({'; '.join(notes) or 'no convergence'}); "
@@ -360,7 +360,7 @@ def _solve(system, t, q, force_tol, position_tol, methods=METHODS, require_stabl
                              f"unstable (ω² = {omega2[0]:.4g} rad²/s²) and dynamic relaxation "
                              f"found no stable one ({note or 'it returned to an unstable one'}).")
     res = pb.residual(q1, lam)  # also leaves the kinematics at the solution for the outputs
-    channels = OutputRecorder(system).evaluate(t, q1, pb.v0, lam)
+    channels = OutputRecorder(system, state).evaluate(t, q1, pb.v0, lam)
     scale = max(float(np.abs(omega2).max()), 1e-300) if omega2.size else 1.0
     nv = pb.nv
     return StaticEquilibrium(q1, lam, sum(a[1] for a in attempts),

@@ -60,10 +60,16 @@ STRIBECK_LAWS = (LAW_CODES["stribeck_stiction"], LAW_CODES["microslip"])
 
 
 class Switches:
-    """The switched elements of a System (friction, unilateral contacts) and their states."""
+    """The switched elements of a System (friction, unilateral contacts) and their states.
+
+    The states are data of the run, ``state`` (a system.SwitchState: the active rows, the
+    friction states and microslip anchors in its copy of the user forces' parameters, the
+    hold values in its copy of the time functions' coefficients, the event codes); the
+    System is never written. Everything evaluated here is evaluated with ``state``."""
 
     def __init__(self, system):
         self.system = system
+        self.state = system.state()
         fam = next((f for f in system.families if f.family == "user"), None)
         names = fam.names if fam is not None else []
         tf = system.time_functions
@@ -76,9 +82,10 @@ class Switches:
             lo, hi = fam.lam_offsets[e], fam.lam_offsets[e + 1]
             row = system.stick_rows.get(name)
             self.items.append(dict(
-                name=name, type="friction", row=row, params=fam.params[e], mi=fam.mi[e],
-                mj=fam.mj[e], revolute=int(fam.params[e][9]) == 1, lam_rows=fam.lam_rows[lo:hi],
-                hold=None if row is None else (tf.coeffs, tf.first_piece[system.row_drv[row]]),
+                name=name, type="friction", row=row, params=self.state.user_params[e],
+                mi=fam.mi[e], mj=fam.mj[e], revolute=int(fam.params[e][9]) == 1,
+                lam_rows=fam.lam_rows[lo:hi],
+                hold=None if row is None else tf.hold_row(system.row_drv[row]),
                 stribeck=int(fam.params[e][0]) in STRIBECK_LAWS, zone=False))
         for name, row in system.unilateral_rows.items():
             self.items.append(dict(name=name, type="contact", row=row, closed=False))
@@ -92,8 +99,8 @@ class Switches:
 
     def _set_spec(self, fam):
         """The elements for the compiled event kernel (``compiled.switch_watch_jit``),
-        stored on the system so that the DAE's arguments carry them; ``codes`` is updated
-        in place by ``update_codes``."""
+        in the run's state so that the DAE's arguments carry them; ``codes`` is updated in
+        place by ``update_codes``."""
         n = len(self.items)
         rows = np.array([-1 if it["row"] is None else it["row"] for it in self.items],
                         dtype=np.int64)
@@ -106,7 +113,7 @@ class Switches:
         ptr = np.cumsum([0] + [r.size for r in lam]).astype(np.int64)
         lam_rows = np.concatenate(lam).astype(np.int64) if n else np.zeros(0, np.int64)
         self.codes = np.zeros(n, dtype=np.int64)
-        self.system.switch_spec = (self.codes, rows, mi, mj, elem, ptr, lam_rows)
+        self.state.switch = (self.codes, rows, mi, mj, elem, ptr, lam_rows)
 
     def update_codes(self):
         """``codes`` of the current states (see ``compiled.switch_watch_jit``)."""
@@ -154,7 +161,8 @@ class Switches:
         return np.array(sorted(out), dtype=np.int64)
 
     def use_rows(self, rows):
-        self.system.keep_rows = rows
+        """Make ``rows`` the constraint rows of ``state``."""
+        self.state = self.state.with_rows(rows)
 
     def to_layout(self, lam, rows):
         """Multipliers of the DAE rows ``rows`` in the results' layout (slipping rows 0)."""
@@ -201,7 +209,7 @@ class Switches:
         if not zone:
             return np.inf
         s = self.system
-        a, _ = s.accelerations(t, q, v)
+        a, _ = s.accelerations(t, q, v, state=self.state)
         eps = 1e-6  # [s]: the relative acceleration as a difference of the rate along (q̇, a)
         q2, v2 = q + eps * s.kinematic_rates(q, v), v + eps * a
         h = np.inf
@@ -221,8 +229,7 @@ class Switches:
         p[ANCHOR] = x[5] - delta / p[6] if it["revolute"] else x[2] - delta
 
     def _hold(self, it, value):
-        coeffs, row = it["hold"]
-        coeffs[row, 0] = value
+        self.state.tf_coeffs[it["hold"], 0] = value
 
     def _margin(self, it, lam_full):
         """Capacity − |holding force| of a sticking element."""
@@ -270,6 +277,7 @@ class Switches:
         """States at the start. Friction: sliding where the joint moves, else the stick
         test. Contacts: closed where the gap is ≤ GAP_TOL (a penetration is assembled away),
         with a plastic impact, then opened again where they would pull."""
+        q, v = np.array(q, dtype=float), np.array(v, dtype=float)  # not the System's arrays
         contacts = [k for k, it in enumerate(self.items) if it["type"] == "contact"]
         for k in contacts:
             it = self.items[k]
@@ -277,7 +285,7 @@ class Switches:
         if any(self.items[k]["closed"] for k in contacts):
             rows = self.active_rows()
             self.use_rows(rows)
-            q = assemble_positions(self.system, q, (), 1e-12, t=t, rows=rows)
+            q = assemble_positions(self.system, q, (), 1e-12, t=t, rows=rows, state=self.state)
             v = self._impact(t, q, v)
             for k in contacts:
                 if self.items[k]["closed"]:
@@ -351,7 +359,7 @@ class Switches:
         """Φ of a contact row at (t, q, v) (evaluated with all rows, in the DAE or not)."""
         s = self.system
         s._kinematics(q, v)
-        s._constraints_full(t)
+        s._constraints_full(t, self.state)
         return float(s._phi[it["row"]])
 
     def _impact(self, t, q, v):
@@ -359,7 +367,7 @@ class Switches:
         velocity jump of an impulse along the constraint normals that leaves no separating
         velocity (Pfeiffer & Glocker, *Multibody Dynamics with Unilateral Contacts*, 1996)."""
         s = self.system
-        _, G, phit, _ = s.constraint_terms(t, q, v)
+        _, G, phit, _ = s.constraint_terms(t, q, v, self.state)
         if G.shape[0] == 0:
             return v
         MiGt = np.linalg.solve(s.mass_matrix(q), G.T)
@@ -372,7 +380,7 @@ class Switches:
         it = self.items[k]
         rows = self.active_rows()
         self.use_rows(rows)
-        _, lam = self.system.accelerations(t, q, v)
+        _, lam = self.system.accelerations(t, q, v, state=self.state)
         if -self._lam_full(lam, rows)[it["row"]] < 0.0:
             it["closed"] = False
             return False
@@ -381,7 +389,7 @@ class Switches:
     def _consistent(self, t, q, v):
         rows = self.active_rows()
         self.use_rows(rows)
-        v = project_velocities(self.system, t, q, v)
+        v = project_velocities(self.system, t, q, v, state=self.state)
         return q, v, rows
 
     def _try_stick(self, k, t, q, v):
@@ -393,8 +401,8 @@ class Switches:
         it["params"][STATE] = 0.0
         rows = self.active_rows()
         self.use_rows(rows)
-        v = project_velocities(self.system, t, q, v)
-        _, lam = self.system.accelerations(t, q, v)
+        v = project_velocities(self.system, t, q, v, state=self.state)
+        _, lam = self.system.accelerations(t, q, v, state=self.state)
         if self._margin(it, self._lam_full(lam, rows)) >= 0.0:
             self.log.append((t, it["name"], STICK, 0))
             return
@@ -407,7 +415,7 @@ class Switches:
         it = self.items[k]
         rows = self.active_rows()
         self.use_rows(rows)
-        _, lam = self.system.accelerations(t, q, v)
+        _, lam = self.system.accelerations(t, q, v, state=self.state)
         s = 1.0 if self._lam_full(lam, rows)[it["row"]] >= 0.0 else -1.0
         it["params"][STATE] = s
         self._set_zone(it, t, q, v)

@@ -19,12 +19,23 @@ Newton–Euler equations are M v̇ = f − Gᵀλ with f containing the gyroscop
 the kinematic equations are ṙ = v, ė = ½ L(e) w_B (rotations.py). Constraints Φ(q, t) = 0 have
 the velocity form G(q) v + Φ_t = 0 and acceleration form G v̇ = γ (joints/primitives.py).
 
-The ``System`` never stores state: every method takes (t, q, v, λ) explicitly.
+The ``System`` never stores state: every method takes (t, q, v, λ) explicitly, and the state
+of the switched elements (the constraint rows in the equations, the friction states, the hold
+values of stuck joints) in a ``SwitchState`` owned by the run (``state=``; default: a fresh
+one on the System's own rows). After finalize its parameter arrays are read-only; the
+arrays whose names start with ``_`` are the kernels' scratch. A System pickles: the compiled
+pieces (C callbacks of user functions, their addresses) are rebuilt on first use after
+loading, from numba's disk cache, and user functions are pickled by reference.
 """
 
 from __future__ import annotations
 
+import importlib
+import io
+import pickle
+
 import numpy as np
+from numba.core.dispatcher import Dispatcher
 
 from . import timefn
 from .assembly import assemble_initial_state
@@ -32,12 +43,51 @@ from .bodies import body_kinematics, inertial_forces, kinematic_rates
 from .callbacks import addresses
 from .flexible import kernels as flexk
 from .forces import FAMILIES
+from .forces.base import TablePack
 from .joints.library import DRIVER_KINDS, JOINT_ROWS
 from .joints.primitives import ANGLE, DOT2, KIND_NAMES, USER, evaluate_rows, marker_states
 from .joints.user import c_callback
 from .rotations import rotation_matrix
 
 TRIANGLE_TOL = 1e-9  # relative tolerance of the inertia triangle inequality
+
+
+def _empty_switch_spec():
+    z = np.zeros(0, dtype=np.int64)
+    return (z, z.copy(), z.copy(), z.copy(), z.copy(), np.zeros(1, np.int64), z.copy())
+
+
+class SwitchState:
+    """The state of the switched elements in one run (simulate, statics, assembly), apart
+    from the System, which is not written after finalize (fmbs/switching.py changes it).
+
+    ``rows``: the constraint rows (indices of the full rows) in the equations;
+    ``user_params``: the user forces' parameters (n × width), which carry the state of
+    switched joint friction (forces/friction.py: STATE, ANCHOR); ``constraint_params``: the
+    user constraints' parameters per row; ``tf_coeffs``: the coefficients of the time
+    functions, which carry the hold values of the stick rows; ``switch``: the arrays of the
+    compiled event kernel (compiled.switch_watch_jit), its codes first. The parameters are
+    the run's copies: user functions get them as writable arrays. ``with_rows`` gives the
+    state on other rows with the same arrays, ``with_user_params`` the state with other
+    user-force parameters.
+    """
+
+    __slots__ = ("rows", "user_params", "constraint_params", "tf_coeffs", "switch")
+
+    def __init__(self, rows, user_params, constraint_params, tf_coeffs, switch):
+        self.rows = np.ascontiguousarray(rows, dtype=np.int64)
+        self.user_params = user_params
+        self.constraint_params = constraint_params
+        self.tf_coeffs = tf_coeffs
+        self.switch = switch
+
+    def with_rows(self, rows):
+        return SwitchState(rows, self.user_params, self.constraint_params, self.tf_coeffs,
+                           self.switch)
+
+    def with_user_params(self, user_params):
+        return SwitchState(self.rows, user_params, self.constraint_params, self.tf_coeffs,
+                           self.switch)
 
 
 class System:
@@ -73,14 +123,10 @@ class System:
         self.n_rows_full = self.row_kind.size
         self.keep_rows = np.arange(self.n_rows_full)
         # user constraint rows (joints/user.py): function index per row (−1: none), params
-        self.ufuns = ()  # C callbacks of the user constraints, kept for constraint_addr
-        self.constraint_addr = np.zeros(0, dtype=np.int64)
+        self.constraint_functions = ()  # their numba functions (C callbacks: ufuns)
         self.row_fun = np.full(self.n_rows_full, -1, dtype=np.int64)
         self.uparams = np.zeros((self.n_rows_full, 1))
-        # switched elements for the compiled event kernel (fmbs/switching.py sets them)
-        z = np.zeros(0, dtype=np.int64)
-        self.switch_spec = (z, z.copy(), z.copy(), z.copy(), z.copy(), np.zeros(1, np.int64),
-                            z.copy())
+        self._compiled = {}  # compiled pieces, built on first use (not pickled)
         self.removed_rows = []
         self._ch_offsets = {}
         # scratch arrays
@@ -162,6 +208,75 @@ class System:
         self._G = np.zeros((self.n_rows_full, self.nv))
         self._qv = (np.zeros(self.nq), np.zeros(self.nv))
 
+    # ---------------------------------------------------------------- compiled pieces, state
+    @property
+    def ufuns(self):
+        """C callbacks of the user constraints (joints/user.py), built on first use."""
+        if "ufuns" not in self._compiled:
+            self._compiled["ufuns"] = tuple(c_callback(f) for f in self.constraint_functions)
+        return self._compiled["ufuns"]
+
+    @property
+    def constraint_addr(self):
+        """Entry addresses of ``ufuns`` (int64), built on first use."""
+        if "constraint_addr" not in self._compiled:
+            self._compiled["constraint_addr"] = addresses(self.ufuns)
+        return self._compiled["constraint_addr"]
+
+    def state(self, rows=None):
+        """A fresh ``SwitchState`` on ``rows`` (default: the independent constraint rows
+        ``keep_rows``) with copies of the System's arrays that a run changes or hands to
+        user functions."""
+        fam = next((f for f in self.families if f.family == "user"), None)
+        return SwitchState(self.keep_rows if rows is None else rows,
+                           fam.params.copy() if fam is not None else np.zeros((0, 1)),
+                           self.uparams.copy(), self.time_functions.coeffs.copy(),
+                           _empty_switch_spec())
+
+    def _frozen_arrays(self):
+        """Every parameter array of the System (not the scratch arrays ``_*``)."""
+        out = []
+
+        def add(x):
+            if isinstance(x, np.ndarray):
+                out.append(x)
+            elif isinstance(x, (tuple, list)):
+                for y in x:
+                    add(y)
+
+        for k, x in vars(self).items():
+            if not k.startswith("_"):
+                add(x)
+        for x in vars(self.time_functions).values():
+            add(x)
+        for fam in self.families:
+            for k, x in vars(fam).items():
+                if k.startswith("_") or k == "body_angular_velocities":
+                    continue
+                add(x)
+                if isinstance(x, TablePack):
+                    for y in vars(x).values():
+                        add(y)
+        return out
+
+    def _freeze(self):
+        """Make every parameter array read-only (the kernels only read them)."""
+        for a in self._frozen_arrays():
+            a.flags.writeable = False
+
+    def __getstate__(self):
+        """A picklable copy of the state: no compiled pieces (rebuilt on first use), user
+        functions by reference (module and name), an error naming the element otherwise."""
+        state = {k: v for k, v in vars(self).items() if k != "_compiled"}
+        buffer = io.BytesIO()
+        _ByReference(buffer, _function_owners(self)).dump(state)
+        return {"system": buffer.getvalue()}
+
+    def __setstate__(self, data):
+        vars(self).update(pickle.loads(data["system"]))
+        self._compiled = {}
+        self._freeze()  # numpy does not pickle the flag
+
     def flex_dims(self):
         return np.array([self.nq_rigid, self.nv_rigid, self.n_flex, self.fm_marker.size],
                         dtype=np.int64)
@@ -177,7 +292,8 @@ class System:
     def constraint_labels(self):
         return [self.row_labels_full[i] for i in self.keep_rows]
 
-    def coordinate_names(self):
+    def coordinate_names(self, rows=None):
+        """Names of q, v and of the multipliers of ``rows`` (default: ``keep_rows``)."""
         q, v = [], []
         for b in self.body_names:
             q += [f"{b}.{c}" for c in ("x", "y", "z", "e0", "e1", "e2", "e3")]
@@ -187,7 +303,8 @@ class System:
             n = self.flex_qoff[fb + 1] - self.flex_qoff[fb]
             q += [f"{name}.eta{k + 1}" for k in range(n)]
             v += [f"{name}.etad{k + 1}" for k in range(n)]
-        lam = [f"{e}.{eq}" for e, eq in self.constraint_labels]
+        rows = self.keep_rows if rows is None else rows
+        lam = [f"{e}.{eq}" for e, eq in (self.row_labels_full[i] for i in rows)]
         return {"q": q, "v": v, "lam": lam}
 
     # ---------------------------------------------------------------- kernels
@@ -208,17 +325,21 @@ class System:
         flexk.pseudo_bodies(self.n_bodies, self.fm_marker, self.fm_body, self.flex_body,
                             self._r, self._R, self._mP, self._r_f, self._R_f)
 
-    def _time_functions(self, t):
-        if self._fvals.shape[0]:
-            self.time_functions.evaluate(t, self._fvals)
+    def _state(self, state):
+        return self.state() if state is None else state
 
-    def _constraints_full(self, t):
-        self._time_functions(t)
+    def _time_functions(self, t, state):
+        if self._fvals.shape[0]:
+            self.time_functions.evaluate(t, self._fvals, state.tf_coeffs)
+
+    def _constraints_full(self, t, state=None):
+        state = self._state(state)
+        self._time_functions(t, state)
         args = (self.row_kind, self.row_mi, self.row_mj, self.row_ai, self.row_bj,
                 self.row_drv, self.marker_body, self._mP, self._mA, self._mS, self._mV,
                 self._mW, self._R, self.w_mask, self._fvals, self._phi, self._G, self._phit,
                 self._gamma, float(t), self.constraint_addr,
-                self.row_fun, self.uparams)
+                self.row_fun, state.constraint_params)
         evaluate_rows(*args)
         if self.fm_marker.size:
             flexk.constraint_columns(self.row_kind.size, self.row_mi, self.row_mj,
@@ -227,25 +348,29 @@ class System:
                                      self._R, self._mS, self._mW, self._w, self._rates,
                                      self.nv_rigid, self._G, self._gamma)
 
-    def constraint_terms(self, t, q, v):
-        """Φ, G, Φ_t, γ (independent rows) at (t, q, v); see joints/primitives.py."""
+    def constraint_terms(self, t, q, v, state=None):
+        """Φ, G, Φ_t, γ of the rows of ``state`` (default: the independent rows) at
+        (t, q, v); see joints/primitives.py."""
+        state = self._state(state)
         self._kinematics(q, v)
-        self._constraints_full(t)
-        k = self.keep_rows
+        self._constraints_full(t, state)
+        k = state.rows
         return self._phi[k], self._G[k], self._phit[k], self._gamma[k]
 
-    def _lam_full(self, lam):
+    def _lam_full(self, lam, rows=None):
         full = np.zeros(self.n_rows_full)
-        full[self.keep_rows] = lam
+        full[self.keep_rows if rows is None else rows] = lam
         return full
 
-    def _forces_kinematics_done(self, t, lam_full):
+    def _forces_kinematics_done(self, t, lam_full, state=None):
+        state = self._state(state)
         f = self._f
         f[:] = 0.0
         inertial_forces(self.mass, self.J, self.gravity, self._w, self._wc, f)
         for fam, ch in zip(self.families, self._ch):
+            extra = {"params": state.user_params} if fam.family == "user" else {}
             fam.evaluate(t, self.marker_body_force, self._mP, self._mA, self._mV, self._mW,
-                         self._r_f, self._R_f, self._fvals, lam_full, f, ch)
+                         self._r_f, self._R_f, self._fvals, lam_full, f, ch, **extra)
         fq = self._fq
         fq[:] = 0.0
         if self.n_flex:
@@ -260,12 +385,15 @@ class System:
                               self._vel, self._w, f, fq)
         return np.concatenate([f[:self.n_bodies].reshape(-1), fq])
 
-    def generalized_forces(self, t, q, v, lam=None):
-        """f(t, q, v, λ): applied, gravity and gyroscopic forces (nv,), per body (F_W, τ_B)."""
+    def generalized_forces(self, t, q, v, lam=None, state=None):
+        """f(t, q, v, λ): applied, gravity and gyroscopic forces (nv,), per body (F_W, τ_B);
+        λ of the rows of ``state`` (default: the independent rows)."""
+        state = self._state(state)
         self._kinematics(q, v)
-        self._time_functions(t)
-        lam_full = np.zeros(self.n_rows_full) if lam is None else self._lam_full(lam)
-        return self._forces_kinematics_done(t, lam_full).copy()
+        self._time_functions(t, state)
+        lam_full = (np.zeros(self.n_rows_full) if lam is None else
+                    self._lam_full(lam, state.rows))
+        return self._forces_kinematics_done(t, lam_full, state).copy()
 
     def mass_matrix(self, q=None):
         """M (nv × nv): constant block-diagonal for rigid bodies; with flexible bodies it
@@ -293,16 +421,19 @@ class System:
         out[self.nq_rigid:] = v[self.nv_rigid:]
         return out
 
-    def accelerations(self, t, q, v, lam_guess=None, iterations=20):
-        """v̇ and λ from the index-1 system [M Gᵀ; G 0][v̇; λ] = [f; γ] (Arczewski & Frączek,
-        eq. 4); forces that depend on λ are resolved by fixed-point iteration."""
+    def accelerations(self, t, q, v, lam_guess=None, iterations=20, state=None):
+        """v̇ and λ (of the rows of ``state``, default: the independent rows) from the
+        index-1 system [M Gᵀ; G 0][v̇; λ] = [f; γ] (Arczewski & Frączek, eq. 4); forces that
+        depend on λ are resolved by fixed-point iteration."""
+        state = self._state(state)
         M = self.mass_matrix(q)
-        phi, G, phit, gamma = self.constraint_terms(t, q, v)
+        phi, G, phit, gamma = self.constraint_terms(t, q, v, state)
+        rows = state.rows
         m = G.shape[0]
         lam = np.zeros(m) if lam_guess is None else lam_guess.copy()
         A = np.block([[M, G.T], [G, np.zeros((m, m))]])
         for _ in range(iterations):
-            f = self._forces_kinematics_done(t, self._lam_full(lam))
+            f = self._forces_kinematics_done(t, self._lam_full(lam, rows), state)
             sol = np.linalg.solve(A, np.concatenate([f, gamma]))
             a, lam_new = sol[:self.nv], sol[self.nv:]
             if np.allclose(lam_new, lam, rtol=1e-12, atol=1e-12):
@@ -544,8 +675,7 @@ def build_system(model, *, assemble=True, keep=(), tol=1e-10, move_tol=1e-6):
     system.stick_rows = stick_rows
     system.unilateral_rows = unilateral_rows
     if ufuns:
-        system.ufuns = tuple(c_callback(f) for f in ufuns)
-        system.constraint_addr = addresses(system.ufuns)
+        system.constraint_functions = tuple(ufuns)
         width = max(p.size for p in uparams.values()) or 1
         system.uparams = np.zeros((len(kind), width))
         for row, k in row_fun.items():
@@ -556,7 +686,60 @@ def build_system(model, *, assemble=True, keep=(), tol=1e-10, move_tol=1e-6):
     system.permanent_rows = np.setdiff1d(np.arange(len(kind)),
                                          np.array(switched, dtype=np.int64))
     system._setup_flexible(bodies, m_obj)
+    system._freeze()  # before the assembly: its kernels see the arrays as they stay
     if assemble:
         assemble_initial_state(system, bodies, [index[n] for n in keep], tol=tol,
                                move_tol=move_tol)
+        system._freeze()
     return system
+
+
+# ==================================================================== pickling
+def _function_owners(system):
+    """id of every user function (numba dispatcher) of ``system`` → the element using it."""
+    owners = {}
+    for fam in system.families:
+        if fam.family == "user":
+            for el in fam.elements:
+                owners.setdefault(id(el.params["function"]), f"user force '{el.name}'")
+                out = el.params.get("outputs")
+                if out is not None:
+                    owners.setdefault(id(out.function), f"user force '{el.name}' (outputs)")
+    for c in system.model.constraints.values():
+        owners.setdefault(id(c.function), f"user constraint '{c.name}'")
+    return owners
+
+
+def _import_function(module, qualname):
+    obj = importlib.import_module(module)
+    for part in qualname.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
+class _ByReference(pickle.Pickler):
+    """Pickles numba dispatchers by reference (module and qualified name), so that a load
+    in another process gets the same function objects (``joint_friction`` is one) and its
+    cached compilation; a function that cannot be imported so is an error naming the
+    element that uses it."""
+
+    def __init__(self, file, owners):
+        super().__init__(file, protocol=pickle.HIGHEST_PROTOCOL)
+        self.owners = owners
+
+    def reducer_override(self, obj):
+        if not isinstance(obj, Dispatcher):
+            return NotImplemented
+        fn = obj.py_func
+        module, qualname = fn.__module__, fn.__qualname__
+        try:
+            found = _import_function(module, qualname)
+        except (ImportError, AttributeError):
+            found = None
+        if found is not obj:
+            who = self.owners.get(id(obj), "an element")
+            raise TypeError(
+                f"cannot pickle the system: {who} uses the function {qualname!r} of module "
+                f"{module!r}, which cannot be imported by that name (a lambda or a function "
+                f"defined inside another function); define it at module level.")
+        return _import_function, (module, qualname)

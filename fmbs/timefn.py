@@ -127,8 +127,18 @@ class TimeFunctionTable:
         harm = np.array([[f.amplitude, f.omega, f.phase] for f in functions]).reshape(-1, 3)
         return cls(breaks, coeffs, np.array(rows, dtype=np.int64), harm)
 
-    def evaluate(self, t, out):
-        _eval_table(self.breaks, self.coeffs, self.first_piece, self.harmonics, t, out)
+    def evaluate(self, t, out, coeffs=None):
+        """out[i] = (f_i, f_i', f_i'') at t; ``coeffs`` in place of the table's own (a run's
+        copy with the hold values of stuck joints, fmbs/switching.py)."""
+        _eval_table(self.breaks, self.coeffs if coeffs is None else coeffs, self.first_piece,
+                    self.harmonics, t, out)
+
+    def hold_row(self, function):
+        """The coefficient row of the constant time function ``function`` (its index), whose
+        value a hold sets (``coeffs[row, 0]``)."""
+        if self.first_piece[function + 1] - self.first_piece[function] != 1:
+            raise ValueError(f"time function {function} is not a single constant piece.")
+        return int(self.first_piece[function])
 
 
 @njit(cache=True)

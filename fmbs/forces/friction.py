@@ -232,10 +232,11 @@ def pack_parameters(name, kind, law, *, mu_d, mu_s=None, v_transition, v_stribec
                     dtype=float)
 
 
-def self_locking(system, t, q, v):
+def self_locking(system, t, q, v, state=None):
     """[(name, gain)] of the joint friction elements of ``system`` (prismatic, cylindrical,
     revolute) that slide at (t, q, v) with no consistent friction force: self-locking, the
-    jamming of a drawer.
+    jamming of a drawer. ``state``: the run's switch state (system.SwitchState: rows and
+    friction states), default the System's own.
 
     The friction magnitude x = μ(v) N(λ) + c_v |v| of a sliding element feeds back into its
     own normal force through the reactions (derived here from the index-1 system,
@@ -260,16 +261,18 @@ def self_locking(system, t, q, v):
     if not elems:
         return []
     s = system
-    _, lam0 = s.accelerations(t, q, v)
-    _, G, _, gamma = s.constraint_terms(t, q, v)
+    state = s.state() if state is None else state
+    rows = state.rows
+    _, lam0 = s.accelerations(t, q, v, state=state)
+    _, G, _, gamma = s.constraint_terms(t, q, v, state)
     M = s.mass_matrix(q)
     m = G.shape[0]
     A = np.block([[M, G.T], [G, np.zeros((m, m))]])
-    lam_full0 = s._lam_full(lam0)
+    lam_full0 = s._lam_full(lam0, rows)
     x, xd = np.empty(6), np.empty(6)
     out = []
     for e in elems:
-        p = fam.params[e]
+        p = state.user_params[e]
         law, kind = int(p[0]), int(p[9])
         comp = 5 if kind == 1 else 2
         relative_frame_coordinates(fam.mi[e], fam.mj[e], s._mP, s._mA, s._mV, s._mW, x, xd)
@@ -279,20 +282,20 @@ def self_locking(system, t, q, v):
         if direction == 0.0:
             continue
         mu = friction_coefficient(law, speed, p[1], p[2], p[3], p[4])
-        saved = p.copy()
-        p[8] += 1.0  # a preload makes the element's force nonzero: its direction u below
-        f_on = s._forces_kinematics_done(t, lam_full0).copy()
+        probe = state.user_params.copy()  # the run's parameters are not changed either
+        trial = state.with_user_params(probe)
+        probe[e, 8] += 1.0  # a preload makes the element's force nonzero: its direction u
+        f_on = s._forces_kinematics_done(t, lam_full0, trial).copy()
         F = ch[e, 6 + comp]
-        p[1] = p[2] = p[5] = 0.0
-        f_off = s._forces_kinematics_done(t, lam_full0).copy()
-        p[:] = saved
+        probe[e, 1] = probe[e, 2] = probe[e, 5] = 0.0
+        f_off = s._forces_kinematics_done(t, lam_full0, trial).copy()
         if F == 0.0 or mu == 0.0:
             continue
         u = (f_on - f_off) / F  # generalised force of a unit friction force (torque)
         rhs = np.concatenate([f_off, gamma])
-        lam_a = s._lam_full(np.linalg.solve(A, rhs)[s.nv:])
+        lam_a = s._lam_full(np.linalg.solve(A, rhs)[s.nv:], rows)
         lam_b = s._lam_full(np.linalg.solve(A, np.concatenate([-direction * u,
-                                                               np.zeros(m)]))[s.nv:])
+                                                               np.zeros(m)]))[s.nv:], rows)
         rows = fam.lam_rows[fam.lam_offsets[e]:fam.lam_offsets[e + 1]]
         a_e, b_e = lam_a[rows], lam_b[rows]
 
@@ -316,13 +319,13 @@ def self_locking(system, t, q, v):
                                options=dict(xatol=1e-12 * x_max))
         if min(best.fun, psi(0.0), psi(x_max)) > 1e-9 * max(psi(0.0), 1e-300):
             out.append((fam.names[e], float(gain)))
-    s.accelerations(t, q, v)  # leave the scratch arrays at (t, q, v)
+    s.accelerations(t, q, v, state=state)  # leave the scratch arrays at (t, q, v)
     return out
 
 
-def self_locking_message(system, t, q, v):
+def self_locking_message(system, t, q, v, state=None):
     """The error of the self-locking elements at (t, q, v) (``self_locking``), or None."""
-    jams = self_locking(system, t, q, v)
+    jams = self_locking(system, t, q, v, state)
     if not jams:
         return None
     return "; ".join(

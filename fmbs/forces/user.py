@@ -203,8 +203,8 @@ class UserForce(ForceFamily):
         for e in self.elements:
             if e.params["function"] not in functions:
                 functions.append(e.params["function"])
-        self.funs = tuple(c_callback(fn) for fn in functions)  # kept alive for fun_addr
-        self.fun_addr = callbacks.addresses(self.funs)
+        self.functions = tuple(functions)  # numba functions; their C callbacks: ``funs``
+        self._compiled = {}  # the callbacks and their addresses, built on first use
         self.fun_idx = np.array([functions.index(e.params["function"]) for e in self.elements],
                                 dtype=np.int64)
         width = max(1, max(e.params["params"].size for e in self.elements))
@@ -226,33 +226,67 @@ class UserForce(ForceFamily):
         for o in self.outputs:
             if o is not None and o.function not in out_functions:
                 out_functions.append(o.function)
-        self.out_funs = tuple(c_callback(fn) for fn in out_functions)  # kept for out_addr
-        self.out_addr = callbacks.addresses(self.out_funs)
+        self.out_functions = tuple(out_functions)
         self.out_idx = np.array([-1 if o is None else out_functions.index(o.function)
                                  for o in self.outputs], dtype=np.int64)
         self.out_offsets = np.cumsum([0] + [0 if o is None else o.width
                                             for o in self.outputs]).astype(np.int64)
 
+    def _callbacks(self, key, functions):
+        """(C callbacks, their addresses) of ``functions``, built on first use: from numba's
+        disk cache after a System is loaded from a pickle, which holds no compiled code."""
+        if key not in self._compiled:
+            funs = tuple(c_callback(fn) for fn in functions)
+            self._compiled[key] = (funs, callbacks.addresses(funs))
+        return self._compiled[key]
+
+    @property
+    def funs(self):
+        return self._callbacks("force", self.functions)[0]
+
+    @property
+    def fun_addr(self):
+        return self._callbacks("force", self.functions)[1]
+
+    @property
+    def out_funs(self):
+        return self._callbacks("outputs", self.out_functions)[0]
+
+    @property
+    def out_addr(self):
+        return self._callbacks("outputs", self.out_functions)[1]
+
+    def __getstate__(self):
+        return {k: v for k, v in vars(self).items() if k != "_compiled"}
+
+    def __setstate__(self, state):
+        vars(self).update(state)
+        self._compiled = {}
+
     def derived_channels(self, e):
         """The ``UserOutputs`` channels of element e (``()`` if it has none)."""
         return () if self.outputs[e] is None else self.outputs[e].channels
 
-    def evaluate_outputs(self, t, mb, P, A, V, W, R, w_B, w_C, lam, out):
+    def evaluate_outputs(self, t, mb, P, A, V, W, R, w_B, w_C, lam, out, params=None):
         """The derived outputs of all elements into ``out`` (``out_offsets[-1]`` values) from
-        the marker states of a System; only at output points (fmbs/outputs.py)."""
+        the marker states of a System; only at output points (fmbs/outputs.py). ``params``
+        in place of the elements' own: a run's (system.SwitchState.user_params)."""
         if self.out_offsets[-1] == 0:
             return
         _user_outputs_jit(self.out_addr, self.out_idx, self.out_offsets, self.mi, self.mj,
-                          self.params, self.lam_rows, self.lam_offsets, float(t), lam, mb, P, A,
-                          V, W, R, w_B, w_C, out)
+                          self.params if params is None else params, self.lam_rows,
+                          self.lam_offsets, float(t), lam, mb, P, A, V, W, R, w_B, w_C, out)
 
     def energy(self, P, A, V, W, Om, ch, out):
         _user_energy_jit(self.mi, self.mj, self.friction, P, A, V, Om, ch, out)
 
-    def kernel_arrays(self):
-        return (self.fun_addr, self.fun_idx, self.mi, self.mj, self.params, self.lam_rows,
-                self.lam_offsets)
+    def kernel_arrays(self, params=None):
+        """The family's arrays of the kernels; ``params`` in place of the elements' own (a
+        run's, system.SwitchState.user_params)."""
+        return (self.fun_addr, self.fun_idx, self.mi, self.mj,
+                self.params if params is None else params, self.lam_rows, self.lam_offsets)
 
-    def evaluate(self, t, mb, P, A, V, W, r, R, fvals, lam, f, ch):
+    def evaluate(self, t, mb, P, A, V, W, r, R, fvals, lam, f, ch, params=None):
         w_B, w_C = self.body_angular_velocities  # set by System (its scratch arrays)
-        _user_jit(*self.kernel_arrays(), float(t), lam, mb, P, A, V, W, r, R, w_B, w_C, f, ch)
+        _user_jit(*self.kernel_arrays(params), float(t), lam, mb, P, A, V, W, r, R, w_B, w_C,
+                  f, ch)

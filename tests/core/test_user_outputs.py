@@ -29,12 +29,16 @@ def spring_outputs(t, x, xd, lam, params, out):
     for k in range(lam.size):
         out[1 + k] = lam[k]
     params[2] += 1.0  # counts the calls of the output function
+    out[1 + lam.size] = params[1]
+    out[2 + lam.size] = params[2]
 
 
 OUTPUTS = UserOutputs(spring_outputs, (
     ("energy", "J", (), "strain energy ½ k x² of the spring"),
     ("joint_multipliers", "", tuple(f"l{k}" for k in range(N_LAM)),
      "the multipliers of the slide joint as the force function sees them"),
+    ("calls", "", ("force", "outputs"),
+     "calls of the force and the output function so far, counted in the run's parameters"),
 ))
 
 
@@ -70,12 +74,17 @@ def test_derived_channels_follow_the_analytic_motion_and_see_the_multipliers():
 
 
 def test_output_function_runs_once_per_output_point_only():
+    """The functions count their calls in their parameters, which are the run's copy (the
+    System's stay as given) shared by the residual and the recorder."""
     system = slider()
     fam = next(f for f in system.families if f.family == "user")
     res = fmbs.simulate(system, 0.5, dt_out=0.05)
-    n_force, n_out = fam.params[0, 1], fam.params[0, 2]
+    n_force, n_out = res.channel("force/spring/calls")[-1]
     assert n_out == len(res) == 11
     assert n_force > 10 * len(res)  # the residual calls the force function, not the outputs
+    assert list(fam.params[0]) == [K, 0.0, 0.0]
+    res = fmbs.simulate(system, 0.5, dt_out=0.05)  # a new run counts from zero
+    assert res.channel("force/spring/calls")[-1, 1] == 11
 
 
 @pytest.mark.parametrize("channels, match", [
