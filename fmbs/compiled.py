@@ -21,6 +21,7 @@ from .bodies import body_kinematics, inertial_forces, kinematic_rates
 from .callbacks import function_at
 from .dae_residual import _assemble
 from .flexible import kernels as flexk
+from .forces import FAMILIES
 from .forces.applied import _applied_jit
 from .forces.bilinear_damper import _bilinear_damper_jit
 from .forces.bump_stop import _bump_stop_jit
@@ -48,23 +49,9 @@ LAYOUT = Layout([
                ("tf_first_piece", "i8", 1), ("tf_harmonics", "f8", 2), ("w_mask", "f8", 2),
                ("spin_body", "i8", 1), ("spin_axis", "i8", 1), ("row_fun", "i8", 1),
                ("uparams", "f8", 2), ("constraint_addr", "i8", 1)]),
-    ("spring_damper", [("mi", "i8", 1), ("mj", "i8", 1), ("k", "f8", 1), ("c", "f8", 1),
-                       ("l0", "f8", 1), ("f0", "f8", 1), ("tk_x", "f8", 1), ("tk_y", "f8", 1),
-                       ("tk_offsets", "i8", 1), ("tc_x", "f8", 1), ("tc_y", "f8", 1),
-                       ("tc_offsets", "i8", 1)]),
-    ("bushing", [("mi", "i8", 1), ("mj", "i8", 1), ("K", "f8", 3), ("D", "f8", 3),
-                 ("W0", "f8", 2), ("t_x", "f8", 1), ("t_y", "f8", 1), ("t_offsets", "i8", 1)]),
-    ("bump_stop", [("mi", "i8", 1), ("mj", "i8", 1), ("axis", "i8", 1),
-                   ("clearance", "f8", 1), ("k", "f8", 1), ("c", "f8", 1),
-                   ("two_sided", "b1", 1), ("t_x", "f8", 1), ("t_y", "f8", 1),
-                   ("t_offsets", "i8", 1)]),
-    ("bilinear_damper", [("mi", "i8", 1), ("mj", "i8", 1), ("compression", "f8", 2),
-                         ("rebound", "f8", 2)]),
-    ("applied", [("mk", "i8", 1), ("fidx", "i8", 2), ("follower", "b1", 1)]),
-    ("user", [("fun_addr", "i8", 1), ("fun_idx", "i8", 1), ("mi", "i8", 1), ("mj", "i8", 1),
-              ("params", "f8", 2), ("lam_rows", "i8", 1), ("lam_offsets", "i8", 1)]),
-    ("channels", [(name, "f8", 2) for name in ("spring_damper", "bushing", "bump_stop",
-                                               "bilinear_damper", "applied", "user")]),
+    # the force families' arrays and channels, as each family declares them (forces/*.py)
+    *[(name, list(cls.arrays)) for name, cls in FAMILIES.items()],
+    ("channels", [(name, "f8", 2) for name in FAMILIES]),
     ("scratch", [("r", "f8", 2), ("R", "f8", 3), ("vel", "f8", 2), ("w", "f8", 2),
                  ("wc", "f8", 2), ("mP", "f8", 2), ("mA", "f8", 3), ("mS", "f8", 2),
                  ("mV", "f8", 2), ("mW", "f8", 2), ("phi", "f8", 1), ("G", "f8", 2),
@@ -87,8 +74,12 @@ LAYOUT = Layout([
     ("variant", [("addr", "i8", 1)]),
 ], module=__name__)
 globals().update(LAYOUT.records)  # ModelArrays, SpringDamperArrays, ...: numba's cache needs them
-(G_MODEL, G_SPRING, G_BUSHING, G_STOP, G_DAMPER, G_APPLIED, G_USER, G_CHANNELS, G_SCRATCH,
- G_LAYOUT, G_JAC, G_FLEX, G_SWITCH, G_VARIANT) = range(len(LAYOUT.groups))
+G_MODEL, G_CHANNELS, G_SCRATCH, G_LAYOUT, G_JAC, G_FLEX, G_SWITCH, G_VARIANT = (
+    LAYOUT.index[g] for g in ("model", "channels", "scratch", "layout", "jacobian", "flex",
+                              "switch", "variant"))
+G_SPRING, G_BUSHING, G_STOP, G_DAMPER, G_APPLIED, G_USER = (
+    LAYOUT.index[g] for g in ("spring_damper", "bushing", "bump_stop", "bilinear_damper",
+                              "applied", "user"))
 _group = group_loader(LAYOUT)
 
 
@@ -104,50 +95,20 @@ def entry_point(dispatcher, *example_args):
     return dispatcher.overloads[sig].entry_point
 
 
-def _empty(*shape, dtype=float):
-    return np.zeros(shape, dtype=dtype)
-
-
-def _family(system, name):
-    found = [f for f in system.families if f.family == name]
-    return found[0] if found else None
-
-
 def family_arrays(system, state=None):
-    """Parameter tuples of the built-in force families (empty arrays where absent); the user
-    forces' parameters those of ``state`` (a system.SwitchState) if given."""
-    s = _family(system, "spring_damper")
-    spring = ((s.mi, s.mj, s.k, s.c, s.l0, s.f0, s.tk.x, s.tk.y, s.tk.offsets, s.tc.x, s.tc.y,
-               s.tc.offsets) if s else
-              (_empty(0, dtype=I64), _empty(0, dtype=I64), _empty(0), _empty(0), _empty(0),
-               _empty(0), _empty(0), _empty(0), _empty(1, dtype=I64), _empty(0), _empty(0),
-               _empty(1, dtype=I64)))
-    b = _family(system, "bushing")
-    bushing = ((b.mi, b.mj, b.K, b.D, b.W0, b.tables.x, b.tables.y, b.tables.offsets) if b else
-               (_empty(0, dtype=I64), _empty(0, dtype=I64), _empty(0, 6, 6), _empty(0, 6, 6),
-                _empty(0, 6), _empty(0), _empty(0), _empty(1, dtype=I64)))
-    st = _family(system, "bump_stop")
-    stop = ((st.mi, st.mj, st.axis, st.clearance, st.k, st.c, st.two_sided, st.table.x,
-             st.table.y, st.table.offsets) if st else
-            (_empty(0, dtype=I64), _empty(0, dtype=I64), _empty(0, dtype=I64), _empty(0),
-             _empty(0), _empty(0), _empty(0, dtype=np.bool_), _empty(0), _empty(0),
-             _empty(1, dtype=I64)))
-    d = _family(system, "bilinear_damper")
-    damper = ((d.mi, d.mj, d.comp, d.reb) if d else
-              (_empty(0, dtype=I64), _empty(0, dtype=I64), _empty(0, 3), _empty(0, 3)))
-    a = _family(system, "applied")
-    applied = ((a.mk, a.fidx, a.follower) if a else
-               (_empty(0, dtype=I64), _empty(0, 6, dtype=I64), _empty(0, dtype=np.bool_)))
-    u = _family(system, "user")
-    user = (u.kernel_arrays(None if state is None else state.user_params) if u else
-            (_empty(0, dtype=I64), _empty(0, dtype=I64), _empty(0, dtype=I64),
-             _empty(0, dtype=I64), _empty(0, 1), _empty(0, dtype=I64), _empty(1, dtype=I64)))
-    channels = []
-    for name, n in (("spring_damper", 3), ("bushing", 12), ("bump_stop", 3),
-                    ("bilinear_damper", 3), ("applied", 6), ("user", 12)):
-        fam = _family(system, name)
-        channels.append(system._ch[system.families.index(fam)] if fam else _empty(0, n))
-    return (spring, bushing, stop, damper, applied, user), tuple(channels)
+    """The arrays of every force family (``ForceFamily.kernel_arrays``; empty where the system
+    has no element of it; the user forces' parameters those of ``state``, a
+    system.SwitchState, if given) and the channel arrays (n_elements × the family's
+    ``n_channels``), by family name in the order of `FAMILIES`."""
+    present = {fam.family: (fam, ch) for fam, ch in zip(system.families, system._ch)}
+    arrays, channels = {}, []
+    for name, cls in FAMILIES.items():
+        fam, ch = present.get(name, (None, None))
+        replace = ({"params": state.user_params} if name == "user" and state is not None
+                   else {})
+        arrays[name] = fam.kernel_arrays(**replace) if fam else cls.empty_arrays()
+        channels.append(ch if fam else np.zeros((0, cls.n_channels)))
+    return arrays, tuple(channels)
 
 
 def build_args(dae):
@@ -159,15 +120,6 @@ def build_args(dae):
     s = dae.system
     st = dae.state
     L = dae.L
-    fams, chans = family_arrays(s, st)
-    tf = s.time_functions
-    model = (s.mass, s.J, s.gravity, s.marker_body, s.marker_s, s.marker_R, s.row_kind,
-             s.row_mi, s.row_mj, s.row_ai, s.row_bj, s.row_drv, st.rows, tf.breaks,
-             st.tf_coeffs, tf.first_piece, tf.harmonics, s.w_mask, s.spin_body, s.spin_axis,
-             s.row_fun, st.constraint_params, s.constraint_addr)
-    scratch = (s._r, s._R, s._vel, s._w, s._wc, s._mP, s._mA, s._mS, s._mV, s._mW, s._phi,
-               s._G, s._phit, s._gamma, s._fvals, s._f, np.zeros(L.n), np.zeros(L.n),
-               np.zeros(L.n))
     inv_m = np.empty(s.nv)
     for b in range(s.n_bodies):
         inv_m[6 * b:6 * b + 3] = 1.0 / s.mass[b]
@@ -185,19 +137,73 @@ def build_args(dae):
     jac = (colour_ptr, colour_bodies, rows_ptr, rows_idx, M_rigid, inv_m,
            np.array([dae.project_tol]), np.array([1 if dae._lambda_forces else 0], dtype=I64),
            np.zeros((s.nv, s.nv)))
+    return _pack(s, L.n, layout, jac, st)
+
+
+def evaluation_args(system, state, harmonics=None):
+    """A handle for `evaluate_system` alone (no DAE: the iteration-matrix groups are empty),
+    on the system's own scratch arrays and the run state ``state`` (a system.SwitchState);
+    ``harmonics`` replaces the time functions' harmonics (a linearization holds its inputs
+    at given values, fmbs/linear)."""
+    z = np.zeros(0, dtype=I64)
+    jac = (z, z, z, z, np.zeros((0, 0)), np.zeros(0), np.zeros(1), np.zeros(1, dtype=I64),
+           np.zeros((0, 0)))
+    return _pack(system, 0, np.zeros(8, dtype=I64), jac, state, harmonics)
+
+
+def _pack(s, n, layout, jac, st, harmonics=None):
+    """The handle of system ``s`` with ``n`` DAE unknowns, the given layout and jacobian
+    groups and the run state ``st``; `evaluate_system` leaves the generalised forces in
+    ``flex.fgen``."""
+    fams, chans = family_arrays(s, st)
+    tf = s.time_functions
+    model = (s.mass, s.J, s.gravity, s.marker_body, s.marker_s, s.marker_R, s.row_kind,
+             s.row_mi, s.row_mj, s.row_ai, s.row_bj, s.row_drv, st.rows, tf.breaks,
+             st.tf_coeffs, tf.first_piece, tf.harmonics if harmonics is None else harmonics,
+             s.w_mask, s.spin_body, s.spin_axis, s.row_fun, st.constraint_params,
+             s.constraint_addr)
+    scratch = (s._r, s._R, s._vel, s._w, s._wc, s._mP, s._mA, s._mS, s._mV, s._mW, s._phi,
+               s._G, s._phit, s._gamma, s._fvals, s._f, np.zeros(n), np.zeros(n),
+               np.zeros(n))
     flex = (s.flex_dims(), s.flex_body, s.flex_qoff, s.flex_order, s.flex_inv_ptr, s.flex_inv,
             s.flex_kg_ptr, s.flex_kg, s.flex_omega2, s.flex_damping, s.fm_marker, s.fm_body,
             s.fm_Phit, s.fm_Phir, s.marker_flex, s.marker_body_force, s._ms, s._mRe, s._Jl,
             s._r_f, s._R_f, s._fq, s._rates, np.zeros(s.nv))
-    spring, bushing, stop, damper, applied, user = fams
     callbacks = variant(s.n_flex > 0)
-    u = _family(s, "user")
+    u = next((f for f in s.families if f.family == "user"), None)
     return pack(LAYOUT, dict(
-        model=model, spring_damper=spring, bushing=bushing, bump_stop=stop,
-        bilinear_damper=damper, applied=applied, user=user, channels=chans, scratch=scratch,
+        model=model, **fams, channels=chans, scratch=scratch,
         layout=(layout,), jacobian=jac, flex=flex, switch=st.switch,
         variant=(np.array([c.address for c in callbacks], dtype=I64),)),
         keep=(callbacks, s.ufuns, u.funs if u else ()))
+
+
+class Evaluation:
+    """`evaluate_system` of one System from Python: kinematics, constraint rows, channels and
+    generalised forces at (t, q, v, λ_full) into the system's scratch arrays, through the
+    compiled entry point (a few µs per call). Returns the generalised forces (nv,), a view
+    that the next call overwrites."""
+
+    def __init__(self, system, state=None, harmonics=None):
+        self.state = system.state() if state is None else state
+        self.args = evaluation_args(system, self.state, harmonics)
+        self.fgen = _group_arrays(self.args, "flex")[-1]
+        self._entry = None
+
+    def __call__(self, t, q, v, lam_full):
+        q = np.ascontiguousarray(q, dtype=float)
+        v = np.ascontiguousarray(v, dtype=float)
+        lam_full = np.ascontiguousarray(lam_full, dtype=float)
+        if self._entry is None:
+            self._entry = entry_point(evaluate_system, 0.0, q, v, lam_full, self.args)
+        self._entry(float(t), q, v, lam_full, self.args)
+        return self.fgen
+
+
+def _group_arrays(handle, gname):
+    """The arrays packed in group ``gname`` of a handle (kept alive by its buffer)."""
+    start = sum(len(fields) for g, fields in LAYOUT.groups[:LAYOUT.index[gname]])
+    return handle.base.arrays[start:start + len(dict(LAYOUT.groups)[gname])]
 
 
 def _rigid_mass(s):
@@ -247,7 +253,8 @@ def _evaluate(t, q, v, lam_full, h, flex):
     _bump_stop_jit(*_group(h, G_STOP)[:], mb_f, P, A, V, W, r_f, R_f, f, ch_st)
     _bilinear_damper_jit(*_group(h, G_DAMPER)[:], mb_f, P, V, r_f, R_f, f, ch_d)
     _applied_jit(*_group(h, G_APPLIED)[:], fvals, mb_f, P, A, r_f, R_f, f, ch_a)
-    _user_jit(*_group(h, G_USER)[:], t, lam_full, mb_f, P, A, V, W, r_f, R_f, w, wc, f, ch_u)
+    _user_jit(*_group(h, G_USER)[:], t, lam_full, fvals, mb_f, P, A, V, W, r_f, R_f, w, wc, f,
+              ch_u)
     if flex is not None and fq.size > 0:
         fq[:] = 0.0
         flexk.fold_marker_loads(nb, fm_marker, fm_body, fb_body, fb_qoff, Phit, Phir, Jl, r, R,

@@ -249,6 +249,7 @@ class Model:
         self.stiction = {}
         self.constraints = {}  # user constraints (joints/user.py)
         self.forces = {}
+        self.inputs = {}  # name -> timefn.Input
         self._element_names = set()
 
     # ----------------------------------------------------------------- bodies and markers
@@ -524,19 +525,39 @@ class Model:
                                                                 frame=frame))
 
     def add_user_force(self, name, marker_i, marker_j, function, params=(), *, joint=None,
-                       outputs=None):
+                       outputs=None, inputs=()):
         """Frame-to-frame force from a numba-compiled function
         ``function(t, x, xd, lam, params, w) -> None`` with x, xd the relative displacement and
         velocity as for the bushing, ``lam`` the multipliers of ``joint`` (its reaction; empty
-        if no joint is given), ``params`` the given parameters, writing into ``w`` (zeroed)
-        the 6-vector wrench on body J in marker i axes (forces/user.py). ``outputs``: an
-        optional ``fmbs.forces.user.UserOutputs``, derived channels of the element evaluated
-        at the output points only."""
+        if no joint is given), ``params`` the given parameters followed by (u, u̇, ü) of each
+        of ``inputs`` (inputs of the model or their names, ``add_input``), writing into ``w``
+        (zeroed) the 6-vector wrench on body J in marker i axes (forces/user.py).
+        ``outputs``: an optional ``fmbs.forces.user.UserOutputs``, derived channels of the
+        element evaluated at the output points only."""
         if joint is not None and not isinstance(joint, (str, Joint)):
             raise TypeError(f"user force '{name}': `joint` must be a joint or its name.")
         jname = joint.name if isinstance(joint, Joint) else joint
+        if isinstance(inputs, (str, timefn.Input)) or not isinstance(inputs, (tuple, list)):
+            raise TypeError(f"user force '{name}': `inputs` must be a tuple of inputs or input "
+                            f"names, got {type(inputs).__name__}.")
+        resolved = []
+        for u in inputs:
+            if isinstance(u, timefn.Input):
+                if self.inputs.get(u.name) is not u:
+                    raise ValueError(f"user force '{name}': input '{u.name}' is not an input "
+                                     f"of model '{self.name}'.")
+                resolved.append(u)
+            elif isinstance(u, str):
+                try:
+                    resolved.append(self.input(u))
+                except ValueError as exc:
+                    raise ValueError(f"user force '{name}': {exc}") from None
+            else:
+                raise TypeError(f"user force '{name}': `inputs` entries must be inputs or "
+                                f"input names, got {type(u).__name__}.")
         return self._add_force("user", name, (marker_i, marker_j), dict(
-            function=function, params=params, joint=jname, outputs=outputs))
+            function=function, params=params, joint=jname, outputs=outputs,
+            inputs=tuple(resolved)))
 
     def add_joint_friction(self, name, joint, *, law="coulomb", mu_d, mu_s=None,
                            v_transition=1e-4, v_stribeck=None, viscous=0.0, radius=0.0,
@@ -570,6 +591,32 @@ class Model:
         if law in SWITCHED_LAWS:
             self.stiction[name] = (joint.name, law in CONSTRAINT_LAWS)
         return element
+
+    # ----------------------------------------------------------------- inputs
+    def add_input(self, name, values):
+        """Add an input u(t) of the model and return it (an ``fmbs.timefn.Input``): ``values``
+        a number, an fmbs.timefn function or a table (t, u) of samples (a not-a-knot cubic
+        spline through them, held at the end values outside). Pass it wherever a time
+        function is taken: a component of ``add_force`` (force [N], torque [N m]), the
+        function of a driver or motion (rig motions: u, u̇, ü); ``System.input_names`` lists
+        the inputs, and a linearization (fmbs/linear) gives the B matrix of them."""
+        if not isinstance(name, str) or not name or "/" in name or "." in name:
+            raise ValueError(f"input name must be a non-empty string without '/' or '.', got "
+                             f"{name!r}.")
+        if name in self.inputs:
+            raise ValueError(f"duplicate input name '{name}'.")
+        u = timefn.input_function(name, values)
+        self.inputs[name] = u
+        return u
+
+    def input(self, name):
+        """The input ``name`` (``add_input``)."""
+        if name not in self.inputs:
+            close = difflib.get_close_matches(str(name), list(self.inputs), n=3)
+            hint = f" Did you mean {close}?" if close else ""
+            raise ValueError(f"model '{self.name}' has no input {name!r} (inputs: "
+                             f"{list(self.inputs)}).{hint}")
+        return self.inputs[name]
 
     # ----------------------------------------------------------------- finalize
     def finalize(self, *, assemble=True, keep=(), tol=1e-10, move_tol=1e-6):

@@ -12,8 +12,7 @@ affected joints are listed in ``Results.info["non_unique_reactions"]``.
 import numpy as np
 from numba import njit
 
-from . import compiled, energy
-from .formulations import MultibodyDAE
+from . import energy
 from .joints.library import JOINT_COORDINATES
 from .results import ChannelSpec
 from .rotations import quaternion_from_rotation_vector, quaternion_multiply
@@ -189,13 +188,6 @@ class OutputRecorder:
         self._user = next((f for f in system.families if f.family == "user"), None)
         self._derived = np.zeros(0 if self._user is None else int(self._user.out_offsets[-1]))
         self._angles = {}
-        self._compiled_args = None
-        if system.q0 is not None:
-            self._compiled_args = compiled.build_args(MultibodyDAE(system, "index1",
-                                                                   state=self.state))
-            self._evaluate_system = compiled.entry_point(
-                compiled.evaluate_system, 0.0, np.zeros(system.nq), np.zeros(system.nv),
-                np.zeros(system.n_rows_full), self._compiled_args)
         self._j_start = np.array([rows[0] for _, _, rows in self.joints], dtype=np.int64)
         self._j_stop = np.array([rows[-1] + 1 for _, _, rows in self.joints], dtype=np.int64)
         self._j_mi = np.array([system.row_mi[rows[0]] for _, _, rows in self.joints],
@@ -279,12 +271,7 @@ class OutputRecorder:
         raw, ``channels`` unwraps them."""
         s = self.system
         lam_full = s._lam_full(lam, self.rows)
-        if self._compiled_args is not None:
-            self._evaluate_system(float(t), q, v, lam_full, self._compiled_args)
-        else:
-            s._kinematics(q, v)
-            s._constraints_full(t, self.state)
-            s._forces_kinematics_done(t, lam_full, self.state)
+        s._evaluate(t, q, v, lam_full, self.state)
         _body_joint_channels(q, s.com, s._r, s._R, s._vel, s._w, s.spin_body, s.spin_axis,
                              s.marker_body, s._mP, s._mA, s._G, lam_full, self._j_start,
                              self._j_stop, self._j_mi, self._j_mj, s.mass, s.J, s.gravity,
@@ -304,8 +291,8 @@ class OutputRecorder:
                   [np.abs(phi).max() if phi.size else 0.0]]
         if self._derived.size:
             self._user.evaluate_outputs(t, s.marker_body_force, s._mP, s._mA, s._mV, s._mW,
-                                        s._R_f, s._w, s._wc, lam_full, self._derived,
-                                        self.state.user_params)
+                                        s._R_f, s._w, s._wc, lam_full, s._fvals,
+                                        self._derived, self.state.user_params)
             parts.append(self._derived)
         parts.append(self._balance.point(t, v, lam_full, kinetic, gravity, strain))
         return np.concatenate(parts)

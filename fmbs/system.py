@@ -39,16 +39,18 @@ from numba.core.dispatcher import Dispatcher
 
 from . import timefn
 from .assembly import assemble_initial_state
-from .bodies import body_kinematics, inertial_forces, kinematic_rates
+from .bodies import body_kinematics, kinematic_rates
 from .callbacks import addresses
+from .compiled import Evaluation
 from .flexible import kernels as flexk
 from .forces import FAMILIES
-from .forces.base import TablePack
+from .forces.base import MarkerStates, TablePack
 from .joints.library import DRIVER_KINDS, JOINT_ROWS
 from .joints.primitives import ANGLE, DOT2, KIND_NAMES, USER, evaluate_rows, marker_states
 from .joints.user import c_callback
 from .rotations import rotation_matrix
 
+EVALUATION_CACHE = 16  # compiled evaluations kept per System (one per run state)
 TRIANGLE_TOL = 1e-9  # relative tolerance of the inertia triangle inequality
 
 
@@ -148,8 +150,6 @@ class System:
         self._mV = np.zeros((nm, 3))
         self._mW = np.zeros((nm, 3))
         self._ch = [np.zeros((fam.n, fam.n_channels)) for fam in families]
-        for fam in families:
-            fam.body_angular_velocities = (self._w, self._wc)
         self.q0 = None
         self.v0 = None
         self._setup_flexible(bodies, [])
@@ -362,38 +362,57 @@ class System:
         full[self.keep_rows if rows is None else rows] = lam
         return full
 
+    def _evaluate(self, t, q, v, lam_full, state=None):
+        """Kinematics, constraint rows, element channels and generalised forces at
+        (t, q, v, λ_full) into the scratch arrays by the compiled evaluation
+        (``compiled.evaluate_system``, the residual's own path) on the arrays of ``state``
+        (default: a state of the System's own, ``state()``, made once), through a handle built
+        for them on first use; returns f (nv,), a view the next call overwrites."""
+        if state is None:
+            state = self._compiled.get("state")
+            if state is None:
+                state = self._compiled["state"] = self.state()
+        cache = self._compiled.setdefault("evaluations", {})
+        key = tuple(id(a) for a in (state.rows, state.user_params, state.constraint_params,
+                                    state.tf_coeffs, *state.switch))
+        ev = cache.get(key)
+        if ev is None:
+            if len(cache) >= EVALUATION_CACHE:
+                cache.clear()
+            ev = cache[key] = Evaluation(self, state)  # it holds the keyed arrays alive
+        return ev(t, q, v, lam_full)
+
     def _forces_kinematics_done(self, t, lam_full, state=None):
-        state = self._state(state)
-        f = self._f
-        f[:] = 0.0
-        inertial_forces(self.mass, self.J, self.gravity, self._w, self._wc, f)
-        for fam, ch in zip(self.families, self._ch):
-            extra = {"params": state.user_params} if fam.family == "user" else {}
-            fam.evaluate(t, self.marker_body_force, self._mP, self._mA, self._mV, self._mW,
-                         self._r_f, self._R_f, self._fvals, lam_full, f, ch, **extra)
-        fq = self._fq
-        fq[:] = 0.0
-        if self.n_flex:
-            q, v = self._qv
-            flexk.fold_marker_loads(self.n_bodies, self.fm_marker, self.fm_body, self.flex_body,
-                                    self.flex_qoff, self.fm_Phit, self.fm_Phir, self._Jl,
-                                    self._r, self._R, self._mP, f, fq)
-            flexk.body_forces(q, v, self.nq_rigid, self.nv_rigid, self.flex_body,
-                              self.flex_qoff, self.flex_order, self.flex_inv_ptr, self.flex_inv,
-                              self.flex_kg_ptr, self.flex_kg, self.flex_omega2,
-                              self.flex_damping, self.mass, self.J, self.gravity, self._R,
-                              self._vel, self._w, f, fq)
-        return np.concatenate([f[:self.n_bodies].reshape(-1), fq])
+        """f(t, q, v, λ) (nv,) at the (q, v) of the last ``_kinematics``, a new array."""
+        q, v = self._qv
+        return self._evaluate(t, q, v, lam_full, state).copy()
 
     def generalized_forces(self, t, q, v, lam=None, state=None):
         """f(t, q, v, λ): applied, gravity and gyroscopic forces (nv,), per body (F_W, τ_B);
         λ of the rows of ``state`` (default: the independent rows)."""
         state = self._state(state)
         self._kinematics(q, v)
-        self._time_functions(t, state)
         lam_full = (np.zeros(self.n_rows_full) if lam is None else
                     self._lam_full(lam, state.rows))
-        return self._forces_kinematics_done(t, lam_full, state).copy()
+        return self._forces_kinematics_done(t, lam_full, state)
+
+    def marker_states(self, t, lam_full):
+        """The ``forces.base.MarkerStates`` of the last evaluation (the scratch arrays)."""
+        return MarkerStates(self.marker_body_force, self._mP, self._mA, self._mV, self._mW,
+                            self._r_f, self._R_f, self._w, self._wc, self._fvals, float(t),
+                            lam_full)
+
+    def fold_forces(self, f):
+        """Generalised forces (nv,) of body forces ``f`` ((n_bodies + flexible markers) × 6,
+        as the families write them) at the last kinematics: a flexible body's marker loads
+        folded into its frame and modal coordinates (``flexible.kernels.fold_marker_loads``)."""
+        fq = np.zeros(self.n_flex)
+        if self.n_flex:
+            f = f.copy()
+            flexk.fold_marker_loads(self.n_bodies, self.fm_marker, self.fm_body, self.flex_body,
+                                    self.flex_qoff, self.fm_Phit, self.fm_Phir, self._Jl,
+                                    self._r, self._R, self._mP, f, fq)
+        return np.concatenate([f[:self.n_bodies].reshape(-1), fq])
 
     def mass_matrix(self, q=None):
         """M (nv × nv): constant block-diagonal for rigid bodies; with flexible bodies it
@@ -586,10 +605,19 @@ def build_system(model, *, assemble=True, keep=(), tol=1e-10, move_tol=1e-6):
                 m_R.append(m.orientation.copy())
         return marker_index[key]
 
-    # time functions: drivers first, then loads
+    # time functions: drivers first, then loads; an input (timefn.Input) has one slot, taken
+    # where it is first used, the unused ones after all others
     functions = []
+    input_slot = {}
 
     def register(fn):
+        if isinstance(fn, timefn.Input):
+            if model.inputs.get(fn.name) is not fn:
+                raise ValueError(f"input '{fn.name}' is not an input of model '{model.name}' "
+                                 f"(add it with model.add_input).")
+            if fn.name in input_slot:
+                return input_slot[fn.name]
+            input_slot[fn.name] = len(functions)
         functions.append(fn)
         return len(functions) - 1
 
@@ -664,6 +692,8 @@ def build_system(model, *, assemble=True, keep=(), tol=1e-10, move_tol=1e-6):
     families = [FAMILIES[name](els, marker_id, register, joint_rows)
                 for name, els in groups.items()]
 
+    for u in model.inputs.values():
+        register(u)
     rows = (np.array(kind, dtype=np.int64), np.array(mi, dtype=np.int64),
             np.array(mj, dtype=np.int64), np.array(ai, dtype=np.int64),
             np.array(bj, dtype=np.int64), np.array(drv, dtype=np.int64))
@@ -672,6 +702,8 @@ def build_system(model, *, assemble=True, keep=(), tol=1e-10, move_tol=1e-6):
     table = timefn.TimeFunctionTable.pack(functions)
     system = System(model, bodies, markers, rows, labels, table, families, joint_row_ranges)
     system.row_kind_names = [KIND_NAMES[k] for k in kind]
+    system.input_names = list(model.inputs)
+    system.input_slots = np.array([input_slot[n] for n in model.inputs], dtype=np.int64)
     system.stick_rows = stick_rows
     system.unilateral_rows = unilateral_rows
     if ufuns:

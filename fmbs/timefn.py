@@ -106,6 +106,64 @@ def as_time_function(f, name):
     )
 
 
+@dataclass(frozen=True, eq=False)
+class Input(TimeFunction):
+    """An input u(t) of a model (``Model.add_input``): a time function with a name. It drives
+    applied loads and drivers wherever a time function does (its u, u̇, ü), the time
+    simulation evaluates it as every time function, and a linearization differentiates with
+    respect to it (fmbs/linear)."""
+
+    name: str = ""
+
+
+def input_function(name, values):
+    """The ``Input`` ``name`` from ``values``: a time function, a number (a constant) or a
+    table (t, u) of samples, interpolated by a not-a-knot cubic spline (``tabulated``: u, u̇
+    and ü continuous, as a rig motion needs them) and held at its end values outside."""
+    label = f"input '{name}'"
+    if isinstance(values, TimeFunction):
+        f = values
+    elif isinstance(values, (int, float, np.integer, np.floating)) and not isinstance(
+            values, bool):
+        if not np.isfinite(values):
+            raise ValueError(f"{label}: the value must be finite, got {values}.")
+        f = constant(float(values))
+    elif isinstance(values, (tuple, list, np.ndarray)) and not callable(values):
+        f = tabulated(*_input_table(label, values))
+    elif callable(values):
+        raise TypeError(f"{label}: a Python callable cannot be evaluated in the compiled "
+                        f"residual; give a time function of fmbs.timefn or a table (t, u) "
+                        f"of its samples.")
+    else:
+        raise TypeError(f"{label}: `values` must be a number, an fmbs.timefn function or a "
+                        f"table (t, u), got {type(values).__name__}.")
+    return Input(f.breaks, f.coeffs, f.amplitude, f.omega, f.phase, name)
+
+
+def _input_table(label, values):
+    """(t, u) of an input table, checked: two 1-D arrays of equal length ≥ 2, finite, t
+    strictly increasing."""
+    if len(values) != 2:
+        raise ValueError(f"{label}: a table must be a pair (t, u) of 1-D arrays, got "
+                         f"{len(values)} entries.")
+    try:
+        t, u = (np.asarray(a, dtype=float) for a in values)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{label}: the table (t, u) must hold real numbers: {exc}") from None
+    if t.ndim != 1 or t.shape != u.shape or t.size < 2:
+        raise ValueError(f"{label}: the table needs t and u of equal length ≥ 2 (1-D), got "
+                         f"shapes {t.shape} and {u.shape}.")
+    for what, a in (("t", t), ("u", u)):
+        if not np.all(np.isfinite(a)):
+            k = int(np.argmax(~np.isfinite(a)))
+            raise ValueError(f"{label}: table {what}[{k}] = {a[k]} is not finite.")
+    if np.any(np.diff(t) <= 0):
+        k = int(np.argmax(np.diff(t) <= 0))
+        raise ValueError(f"{label}: table times must increase strictly (t[{k}] = {t[k]} ≥ "
+                         f"t[{k + 1}] = {t[k + 1]}).")
+    return t, u
+
+
 @dataclass(frozen=True)
 class TimeFunctionTable:
     """Many time functions packed in flat arrays for the batched kernel."""
@@ -139,6 +197,18 @@ class TimeFunctionTable:
         if self.first_piece[function + 1] - self.first_piece[function] != 1:
             raise ValueError(f"time function {function} is not a single constant piece.")
         return int(self.first_piece[function])
+
+    def held(self, slots, values, coeffs=None):
+        """(coefficients, harmonics) in which the functions ``slots`` are the constants
+        ``values`` (their rates zero), from ``coeffs`` (default: the table's own): the time
+        functions of a linearization about given inputs (fmbs/linear)."""
+        coeffs = (self.coeffs if coeffs is None else coeffs).copy()
+        harmonics = self.harmonics.copy()
+        for i, value in zip(slots, values):
+            coeffs[self.first_piece[i]:self.first_piece[i + 1]] = 0.0
+            coeffs[self.first_piece[i]:self.first_piece[i + 1], 0] = value
+            harmonics[i] = 0.0
+        return coeffs, harmonics
 
 
 @njit(cache=True)

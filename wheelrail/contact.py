@@ -664,8 +664,7 @@ def wheel_outputs(system, results, element):
     "Y/Q" and "nadal"), and (n_steps,) arrays "lateral_displacement" [m] and
     "angle_of_attack" [rad] of the wheelset relative to the track.
     """
-    from fmbs.forces.bushing import relative_frame_coordinates
-    from fmbs.forces.user import spin_rate_of_body_j
+    from fmbs.forces.user import user_coordinates
 
     fam, e, p, mi, mj = _element(system, element)
     n = len(results.t)
@@ -683,9 +682,9 @@ def wheel_outputs(system, results, element):
     o = np.zeros((2, N_OUT))
     for k in range(n):
         system._kinematics(results.q[k], results.v[k])
-        relative_frame_coordinates(mi, mj, system._mP, system._mA, system._mV, system._mW, x, xd)
-        spin_rate_of_body_j(system.marker_body_force[mj], system.n_bodies, mi, system._mA,
-                            system._R_f, system._w, system._wc, xd)
+        user_coordinates(mi, mj, system.marker_body_force, system.n_bodies, system._mP,
+                         system._mA, system._mV, system._mW, system._R_f, system._w, system._wc,
+                         x, xd)
         evaluate_at(results.t[k], x, xd, p, w, o, N_rigid[k])
         for j, name in enumerate(OUTPUT_NAMES):
             out[name][k] = o[:, j]

@@ -13,20 +13,53 @@ from .base import ForceFamily, time_function_components
 from .kinematics import apply_force, apply_torque, wrench_power
 
 
+@njit
+def applied_law(e, fidx, fvals):
+    """The law of element e: its force and torque components, the values of their time
+    functions or inputs (world axes, or marker axes for a follower load); linear in those."""
+    F = (fvals[fidx[e, 0], 0], fvals[fidx[e, 1], 0], fvals[fidx[e, 2], 0])
+    T = (fvals[fidx[e, 3], 0], fvals[fidx[e, 4], 0], fvals[fidx[e, 5], 0])
+    return F, T
+
+
+@njit
+def apply_load(f, b, m, follower, F, T, P, A, r, R):
+    """The load (F, T) at marker m's origin onto body b: rotated by the marker's axes first for
+    a follower load. Returns the world force and torque."""
+    if follower:
+        F = matvec(A, m, F)
+        T = matvec(A, m, T)
+    apply_force(f, b, F, row3(P, m), r, R)
+    apply_torque(f, b, T, R)
+    return F, T
+
+
 @njit(cache=True)
 def _applied_jit(mk, fidx, follower, fvals, mb, P, A, r, R, f, ch):
     for e in range(mk.size):
         m = mk[e]
-        F = (fvals[fidx[e, 0], 0], fvals[fidx[e, 1], 0], fvals[fidx[e, 2], 0])
-        T = (fvals[fidx[e, 3], 0], fvals[fidx[e, 4], 0], fvals[fidx[e, 5], 0])
-        if follower[e]:
-            F = matvec(A, m, F)
-            T = matvec(A, m, T)
-        apply_force(f, mb[m], F, row3(P, m), r, R)
-        apply_torque(f, mb[m], T, R)
+        F, T = applied_law(e, fidx, fvals)
+        F, T = apply_load(f, mb[m], m, follower[e], F, T, P, A, r, R)
         for k in range(3):
             ch[e, k] = F[k]
             ch[e, 3 + k] = T[k]
+
+
+@njit(cache=True)
+def _applied_law_jit(fidx, fvals, W):
+    for e in range(fidx.shape[0]):
+        F, T = applied_law(e, fidx, fvals)
+        for k in range(3):
+            W[e, k] = F[k]
+            W[e, 3 + k] = T[k]
+
+
+@njit(cache=True)
+def _applied_apply_jit(mk, follower, mb, P, A, r, R, W, f):
+    for e in range(mk.size):
+        m = mk[e]
+        apply_load(f, mb[m], m, follower[e], (W[e, 0], W[e, 1], W[e, 2]),
+                   (W[e, 3], W[e, 4], W[e, 5]), P, A, r, R)
 
 
 @njit(cache=True)
@@ -41,6 +74,8 @@ def _applied_energy_jit(mk, P, V, Om, ch, out):
 
 class Applied(ForceFamily):
     family = "applied"
+    arrays = (("mk", "i8", 1), ("fidx", "i8", 2), ("follower", "b1", 1))
+    law_shape = (0, 0, 6)  # no relative coordinates; w: the force and torque components
     channels = (("force", "N", ("x", "y", "z"), "applied force at the marker origin, world "
                  "axes"),
                 ("torque", "N m", ("x", "y", "z"), "applied torque, world axes"))
@@ -61,8 +96,18 @@ class Applied(ForceFamily):
                              dtype=np.int64).reshape(-1, 6)
         self.follower = np.array([e.params["frame"] == "marker" for e in self.elements])
 
-    def evaluate(self, t, mb, P, A, V, W, r, R, fvals, lam, f, ch):
-        _applied_jit(self.mk, self.fidx, self.follower, fvals, mb, P, A, r, R, f, ch)
+    def coordinates(self, st, X, Xd):
+        pass
+
+    def law(self, st, X, Xd, W, Wx, Wxd):
+        _applied_law_jit(self.fidx, st.fvals, W)
+
+    def apply(self, st, W, f):
+        _applied_apply_jit(self.mk, self.follower, st.mb, st.P, st.A, st.r, st.R, W, f)
+
+    def input_map(self, st, X, Xd, slots):
+        """∂w/∂u: 1 where a component is the input (its time function slot)."""
+        return (self.fidx[:, :, None] == np.asarray(slots)[None, None, :]).astype(float)
 
     def energy(self, P, A, V, W, Om, ch, out):
         _applied_energy_jit(self.mk, P, V, Om, ch, out)

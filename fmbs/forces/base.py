@@ -1,17 +1,24 @@
 """Common machinery of the force-element families.
 
-A family holds all elements of one type as arrays and evaluates them in one numba kernel
-(DESIGN.md, decision 2; STYLE.md, practice 8). The kernel signature is shared:
+A family holds all elements of one type as arrays (``arrays``: its group of the compiled
+kernels' arrays, fmbs/compiled.py ``LAYOUT``) and evaluates them in one numba kernel
+(DESIGN.md, decision 2; STYLE.md, practice 8). Every family splits an element into three
+parts, each written once and shared by the residual, the tangents (fmbs/linear) and the
+outputs:
 
-    kernel(<family arrays>, marker_body, P, A, V, W, r, R, fvals, lam, f, ch)
+- its kinematics: the relative coordinates x and their rates ẋ from the marker states
+  (P: origin, A: axes R_WM, V: velocity, W: angular velocity, all world;
+  ``joints/primitives.marker_states``);
+- its law: the load w(x, ẋ, parameters) and its derivatives ∂w/∂x, ∂w/∂ẋ;
+- the map of w to the bodies' generalised forces ``f`` (n_bodies × 6: F_W, τ_B), linear in w.
 
-with the marker states (P: origin, A: axes R_WM, V: velocity, W: angular velocity, all world;
-``joints/primitives.marker_states``), body CoM positions r and rotations R_WB, ``fvals`` the
-values of all time functions at t (n × 3: f, f', f''), ``lam`` all Lagrange multipliers of the
-joints (so forces may depend on reactions, Arczewski & Frączek, eq. 2), ``f`` the generalised forces
-(n_bodies × 6: F_W, τ_B) to add to, and ``ch`` (n_elements × n_channels) the element outputs.
+The compiled residual (``_<family>_jit``) fuses the three per element and writes the
+element's channels, declared once in ``channels``; the tangent interface (``coordinates``,
+``law``, ``apply``, ``input_map``) exposes them one by one on a ``MarkerStates``.
 """
 
+
+from typing import NamedTuple
 
 import numpy as np
 
@@ -80,23 +87,68 @@ ENERGY_SUFFIX = "energies"
 ENERGY_COMPONENTS = ("potential", "dissipated", "external")
 
 
+class MarkerStates(NamedTuple):
+    """What the tangent interface of the families reads at one point: the marker states P, A,
+    V, W, the body of every marker for forces ``mb`` (a flexible body's markers: pseudo bodies,
+    fmbs/flexible/kernels.py) with the positions r and rotations R of those bodies, the
+    angular velocities w_B, w_C of the rigid bodies (fmbs/system.py), the values ``fvals`` of
+    all time functions (n × 3: f, f', f''), the time t and all multipliers ``lam``."""
+
+    mb: np.ndarray
+    P: np.ndarray
+    A: np.ndarray
+    V: np.ndarray
+    W: np.ndarray
+    r: np.ndarray
+    R: np.ndarray
+    w_B: np.ndarray
+    w_C: np.ndarray
+    fvals: np.ndarray
+    t: float
+    lam: np.ndarray
+
+
 class ForceFamily:
-    """Base class: subclasses set ``family``, ``channels``, ``energy_description`` and
-    implement ``check``, ``pack``, ``evaluate`` and ``energy``."""
+    """Base class: subclasses set ``family``, ``arrays``, ``channels``, ``law_shape``,
+    ``energy_description`` and implement ``check``, ``pack``, ``energy`` and the tangent
+    interface ``coordinates``, ``law`` and ``apply``."""
 
     family = ""
+    # the family's kernel arrays (name, dtype code, ndim), attributes of the instance set by
+    # ``pack``, in the order of its compiled kernel's arguments
+    arrays: tuple = ()
     # per element: (channel suffix, unit, components, description); the kernel writes them
     # in this order into its row of ``ch``
     channels: tuple = ()
+    # (n_x, n_xd, n_w): sizes of the relative coordinates x, their rates ẋ and the law output w
+    law_shape = (0, 0, 0)
+    # the components of x that are a rotation vector θ: ∂θ/∂q = J_l(θ)⁻¹ ∂ẋ/∂v for them
+    # (their ẋ is the relative angular velocity), ∂x/∂q = ∂ẋ/∂v for the others
+    rotation_coordinates: tuple = ()
     # what the components of ``force/<element>/energies`` (ENERGY_COMPONENTS) are for the family
     energy_description = ""
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        cls.n_channels = sum(max(1, len(c[2])) for c in cls.channels)
 
     def __init__(self, elements, marker_id, register_time_function, joint_rows):
         self.elements = list(elements)
         self.names = [e.name for e in self.elements]
         self.n = len(self.elements)
-        self.n_channels = sum(max(1, len(c[2])) for c in self.channels)
         self.pack(marker_id, register_time_function, joint_rows)
+
+    def kernel_arrays(self, **replace):
+        """The family's arrays in the order of ``arrays``, those named in ``replace`` replaced
+        (a run's user-force parameters, system.SwitchState.user_params)."""
+        return tuple(replace[name] if name in replace else getattr(self, name)
+                     for name, _, _ in self.arrays)
+
+    @classmethod
+    def empty_arrays(cls):
+        """``kernel_arrays`` of a system without elements of this family."""
+        dtypes = {"f8": np.float64, "i8": np.int64, "b1": np.bool_}
+        return tuple(np.zeros((0,) * ndim, dtype=dtypes[code]) for _, code, ndim in cls.arrays)
 
     @staticmethod
     def check(name, params):
@@ -105,8 +157,29 @@ class ForceFamily:
     def pack(self, marker_id, register_time_function, joint_rows):
         raise NotImplementedError
 
-    def evaluate(self, t, mb, P, A, V, W, r, R, fvals, lam, f, ch):
+    # ---------------------------------------------------------------- tangent interface
+    def coordinates(self, st, X, Xd):
+        """x (n × n_x) and ẋ (n × n_xd) of every element at the marker states ``st``."""
         raise NotImplementedError
+
+    def law(self, st, X, Xd, W, Wx, Wxd):
+        """The law output w (n × n_w) at (X, Xd) with ∂w/∂x (n × n_w × n_x) and ∂w/∂ẋ
+        (n × n_w × n_xd)."""
+        raise NotImplementedError
+
+    def apply(self, st, W, f):
+        """Add the generalised forces of the law outputs W (n × n_w) at the marker states to
+        ``f`` (n_bodies × 6); linear in W."""
+        raise NotImplementedError
+
+    def input_map(self, st, X, Xd, slots):
+        """∂w/∂u (n × n_w × len(slots)) at (X, Xd) of the inputs whose time functions are
+        ``slots`` (fmbs.model.Model.add_input); zero for families that read no input."""
+        return np.zeros((self.n, self.law_shape[2], len(slots)))
+
+    #: the describing function of a nonlinear law (harmonic balance, issue 14): a family
+    #: that has one sets it to a function of its element index and amplitude; None: none yet
+    describing_function = None
 
     def energy(self, P, A, V, W, Om, ch, out):
         """At an output point, after ``evaluate`` wrote ``ch``: per element the elastic

@@ -11,33 +11,65 @@ from numba import njit
 
 from ..vec3 import scale
 from .base import ForceFamily, check_number
-from .kinematics import apply_force, pair_power
-from .spring_damper import line_kinematics
+from .kinematics import pair_power
+from .spring_damper import apply_line_force, apply_line_jit, line_coordinates_jit, line_kinematics
 
 
 @njit(cache=True)
 def bilinear(rate, c_low, c_high, knee):
+    """The bilinear force of the rate and its slope dF/dl̇ (c_low up to the knee, c_high
+    beyond)."""
     a = abs(rate)
     if a <= knee:
         F = c_low * a
+        slope = c_low
     else:
         F = c_low * knee + c_high * (a - knee)
-    return F if rate >= 0.0 else -F
+        slope = c_high
+    return (F if rate >= 0.0 else -F), slope
+
+
+@njit
+def bilinear_damper_law(e, rate, comp, reb):
+    """The law of element e: tension F(l̇) (rebound for l̇ ≥ 0, compression below) and
+    ∂F/∂l̇."""
+    if rate >= 0.0:
+        return bilinear(rate, reb[e, 0], reb[e, 1], reb[e, 2])
+    return bilinear(rate, comp[e, 0], comp[e, 1], comp[e, 2])
 
 
 @njit(cache=True)
 def _bilinear_damper_jit(mi, mj, comp, reb, mb, P, V, r, R, f, ch):
     for e in range(mi.size):
         length, rate, u, p_j = line_kinematics(mi[e], mj[e], P, V)
-        if rate >= 0.0:
-            F = bilinear(rate, reb[e, 0], reb[e, 1], reb[e, 2])
-        else:
-            F = bilinear(rate, comp[e, 0], comp[e, 1], comp[e, 2])
-        apply_force(f, mb[mi[e]], scale(F, u), p_j, r, R)
-        apply_force(f, mb[mj[e]], scale(-F, u), p_j, r, R)
+        F = bilinear_damper_law(e, rate, comp, reb)[0]
+        apply_line_force(f, mb[mi[e]], mb[mj[e]], F, u, p_j, r, R)
         ch[e, 0] = length
         ch[e, 1] = rate
         ch[e, 2] = F
+
+
+@njit(cache=True)
+def _bilinear_damper_law_jit(comp, reb, Xd, W, Wx, Wxd):
+    """Law and tangents of every element at the rates Xd (n, 1): ∂F/∂l = 0."""
+    for e in range(comp.shape[0]):
+        W[e, 0], Wxd[e, 0, 0] = bilinear_damper_law(e, Xd[e, 0], comp, reb)
+        Wx[e, 0, 0] = 0.0
+
+
+def describing_function(c_low, c_high, knee, amplitude):
+    """Equivalent viscous damping [N s/m] of a symmetric bilinear damper under l̇ = V sin ωt,
+    V = ``amplitude`` [m/s]: the first Fourier coefficient of F over V (harmonic balance;
+    Gelb & Vander Velde, *Multiple-Input Describing Functions*, 1968, the saturation-type
+    nonlinearity): c_high + (c_low − c_high) (2/π)(asin ρ + ρ √(1 − ρ²)), ρ = knee/V, and
+    c_low for V ≤ knee."""
+    if not amplitude > 0.0:
+        raise ValueError(f"describing_function: `amplitude` must be positive, got {amplitude}.")
+    if amplitude <= knee:
+        return float(c_low)
+    rho = knee / amplitude
+    return float(c_high + (c_low - c_high) * 2.0 / np.pi
+                 * (np.arcsin(rho) + rho * np.sqrt(1.0 - rho * rho)))
 
 
 @njit(cache=True)
@@ -53,6 +85,9 @@ def _bilinear_damper_energy_jit(mi, mj, P, V, Om, ch, out):
 
 class BilinearDamper(ForceFamily):
     family = "bilinear_damper"
+    arrays = (("mi", "i8", 1), ("mj", "i8", 1), ("compression", "f8", 2),
+              ("rebound", "f8", 2))
+    law_shape = (1, 1, 1)  # x = l, ẋ = l̇, w = the tension F
     channels = (("length", "m", (), "distance between the origins of markers i and j"),
                 ("velocity", "m/s", (), "rate of the length (positive when extending)"),
                 ("force", "N", (), "damper force along the line i-j, tension (rebound) "
@@ -81,11 +116,25 @@ class BilinearDamper(ForceFamily):
                  float(e.params["knee_velocity"])) for e in self.elements]
         reb = [tuple(map(float, e.params["rebound"])) if e.params["rebound"] is not None
                else c for e, c in zip(self.elements, comp)]
-        self.comp = np.array(comp).reshape(-1, 3)
-        self.reb = np.array(reb).reshape(-1, 3)
+        self.comp = self.compression = np.array(comp).reshape(-1, 3)
+        self.reb = self.rebound = np.array(reb).reshape(-1, 3)
 
-    def evaluate(self, t, mb, P, A, V, W, r, R, fvals, lam, f, ch):
-        _bilinear_damper_jit(self.mi, self.mj, self.comp, self.reb, mb, P, V, r, R, f, ch)
+    def coordinates(self, st, X, Xd):
+        line_coordinates_jit(self.mi, self.mj, st.P, st.V, X, Xd)
+
+    def law(self, st, X, Xd, W, Wx, Wxd):
+        _bilinear_damper_law_jit(self.comp, self.reb, Xd, W, Wx, Wxd)
+
+    def apply(self, st, W, f):
+        apply_line_jit(self.mi, self.mj, st.mb, st.P, st.V, st.r, st.R, W, f)
+
+    def describing_function(self, e, amplitude):
+        """Equivalent viscous damping of element e at the rate amplitude [m/s]
+        (``describing_function``); for a symmetric element only (rebound as compression)."""
+        if not np.array_equal(self.comp[e], self.reb[e]):
+            raise ValueError(f"bilinear_damper '{self.names[e]}': the describing function "
+                             f"is implemented for equal rebound and compression laws only.")
+        return describing_function(*self.comp[e], amplitude)
 
     def energy(self, P, A, V, W, Om, ch, out):
         _bilinear_damper_energy_jit(self.mi, self.mj, P, V, Om, ch, out)

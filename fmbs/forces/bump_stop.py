@@ -17,7 +17,7 @@ from ..checks import flag
 from ..vec3 import col3, cross, dot, row3, scale, sub
 from .base import ForceFamily, TablePack, check_number, check_table
 from .kinematics import apply_force, pair_power
-from .spring_damper import interp_extrap, interp_extrap_integral
+from .spring_damper import interp_extrap_integral, interp_slope
 
 AXES = {"x": 0, "y": 1, "z": 2}
 
@@ -45,14 +45,40 @@ def penetration(e, u, clearance, two_sided):
 @njit
 def elastic_stop_force(e, pen, k, t_x, t_y, t_o):
     """The elastic part k δ ± F_table(|δ|) of the stop's force at the penetration δ (signed as
-    δ), and its potential ½ k δ² + ∫₀^|δ| F_table."""
+    δ), its potential ½ k δ² + ∫₀^|δ| F_table and its derivative k + F_table′(|δ|) (the slope
+    of the table segment)."""
     F = k[e] * pen
     V_e = 0.5 * k[e] * pen * pen
+    dF = k[e]
     if t_o[e + 1] > t_o[e] and pen != 0.0:
         xs, ys = t_x[t_o[e]:t_o[e + 1]], t_y[t_o[e]:t_o[e + 1]]
-        F += interp_extrap(pen, xs, ys) if pen > 0.0 else -interp_extrap(-pen, xs, ys)
+        Ft, slope = interp_slope(abs(pen), xs, ys)
+        F += Ft if pen > 0.0 else -Ft
+        dF += slope
         V_e += interp_extrap_integral(abs(pen), xs, ys)
-    return F, V_e
+    return F, V_e, dF
+
+
+@njit
+def bump_stop_law(e, u, ud, clearance, k, c, two_sided, t_x, t_y, t_o):
+    """The law of element e: the force F(u, u̇) on body J along the stop axis, −(k δ ± F_table
+    + c δ̇) in contact and cut to zero where that would pull, and ∂F/∂u, ∂F/∂u̇ (zero where
+    the stop is open or its force cut)."""
+    pen = penetration(e, u, clearance, two_sided)
+    if pen == 0.0:
+        return 0.0, 0.0, 0.0
+    F_el, _, dF = elastic_stop_force(e, pen, k, t_x, t_y, t_o)
+    F = F_el + c[e] * ud
+    if (pen > 0.0 and F <= 0.0) or (pen < 0.0 and F >= 0.0):
+        return 0.0, 0.0, 0.0
+    return -F, -dF, -c[e]
+
+
+@njit
+def apply_stop_force(f, bi, bj, F, a, p_j, r, R):
+    """The stop force F along a on body J at marker j's origin, −F a on body I."""
+    apply_force(f, bj, scale(F, a), p_j, r, R)
+    apply_force(f, bi, scale(-F, a), p_j, r, R)
 
 
 @njit(cache=True)
@@ -62,18 +88,31 @@ def _bump_stop_jit(mi, mj, axis, clearance, k, c, two_sided, t_x, t_y, t_o, mb, 
         i = mi[e]
         j = mj[e]
         a, u, ud = stop_kinematics(i, j, axis[e], P, A, V, W)
-        pen = penetration(e, u, clearance, two_sided)
-        F = 0.0  # along +a on body J
-        if pen > 0.0:
-            F = -max(elastic_stop_force(e, pen, k, t_x, t_y, t_o)[0] + c[e] * ud, 0.0)
-        elif pen < 0.0:
-            F = -min(elastic_stop_force(e, pen, k, t_x, t_y, t_o)[0] + c[e] * ud, 0.0)
-        p_j = row3(P, j)
-        apply_force(f, mb[j], scale(F, a), p_j, r, R)
-        apply_force(f, mb[i], scale(-F, a), p_j, r, R)
+        F = bump_stop_law(e, u, ud, clearance, k, c, two_sided, t_x, t_y, t_o)[0]
+        apply_stop_force(f, mb[i], mb[j], F, a, row3(P, j), r, R)
         ch[e, 0] = u
-        ch[e, 1] = pen
+        ch[e, 1] = penetration(e, u, clearance, two_sided)
         ch[e, 2] = F
+
+
+@njit(cache=True)
+def _bump_stop_coordinates_jit(mi, mj, axis, P, A, V, W, X, Xd):
+    for e in range(mi.size):
+        _, X[e, 0], Xd[e, 0] = stop_kinematics(mi[e], mj[e], axis[e], P, A, V, W)
+
+
+@njit(cache=True)
+def _bump_stop_law_jit(clearance, k, c, two_sided, t_x, t_y, t_o, X, Xd, W, Wx, Wxd):
+    for e in range(k.size):
+        W[e, 0], Wx[e, 0, 0], Wxd[e, 0, 0] = bump_stop_law(e, X[e, 0], Xd[e, 0], clearance,
+                                                           k, c, two_sided, t_x, t_y, t_o)
+
+
+@njit(cache=True)
+def _bump_stop_apply_jit(mi, mj, axis, mb, P, A, r, R, W, f):
+    for e in range(mi.size):
+        a = col3(A, mi[e], axis[e])
+        apply_stop_force(f, mb[mi[e]], mb[mj[e]], W[e, 0], a, row3(P, mj[e]), r, R)
 
 
 @njit(cache=True)
@@ -84,8 +123,8 @@ def _bump_stop_energy_jit(mi, mj, axis, clearance, k, two_sided, t_x, t_y, t_o, 
     force is cut to zero (the stored energy is lost on a fast release)."""
     for e in range(mi.size):
         a, u, ud = stop_kinematics(mi[e], mj[e], axis[e], P, A, V, W)
-        F_el, V_e = elastic_stop_force(e, penetration(e, u, clearance, two_sided), k, t_x, t_y,
-                                       t_o)
+        F_el, V_e, _ = elastic_stop_force(e, penetration(e, u, clearance, two_sided), k, t_x,
+                                          t_y, t_o)
         absorbed = -pair_power(scale(ch[e, 2], a), (0.0, 0.0, 0.0), row3(P, mj[e]), mi[e],
                                mj[e], P, V, Om)
         out[e, 0] = V_e
@@ -95,6 +134,10 @@ def _bump_stop_energy_jit(mi, mj, axis, clearance, k, two_sided, t_x, t_y, t_o, 
 
 class BumpStop(ForceFamily):
     family = "bump_stop"
+    arrays = (("mi", "i8", 1), ("mj", "i8", 1), ("axis", "i8", 1), ("clearance", "f8", 1),
+              ("k", "f8", 1), ("c", "f8", 1), ("two_sided", "b1", 1), ("t_x", "f8", 1),
+              ("t_y", "f8", 1), ("t_offsets", "i8", 1))
+    law_shape = (1, 1, 1)  # x = u, ẋ = u̇, w = the force F on body J along the stop axis
     channels = (("displacement", "m", (), "position u of marker j along the stop axis of "
                  "marker i"),
                 ("penetration", "m", (), "u - clearance beyond +clearance, u + clearance "
@@ -127,14 +170,19 @@ class BumpStop(ForceFamily):
         self.k = np.array([float(p["stiffness"]) for p in P])
         self.c = np.array([float(p["damping"]) for p in P])
         self.two_sided = np.array([bool(p["two_sided"]) for p in P])
-        self.table = TablePack([p["force_table"] for p in P])
+        table = TablePack([p["force_table"] for p in P])
+        self.t_x, self.t_y, self.t_offsets = table.x, table.y, table.offsets
 
-    def evaluate(self, t, mb, P, A, V, W, r, R, fvals, lam, f, ch):
-        _bump_stop_jit(self.mi, self.mj, self.axis, self.clearance, self.k, self.c,
-                       self.two_sided, self.table.x, self.table.y, self.table.offsets, mb, P, A,
-                       V, W, r, R, f, ch)
+    def coordinates(self, st, X, Xd):
+        _bump_stop_coordinates_jit(self.mi, self.mj, self.axis, st.P, st.A, st.V, st.W, X, Xd)
+
+    def law(self, st, X, Xd, W, Wx, Wxd):
+        _bump_stop_law_jit(*self.kernel_arrays()[3:], X, Xd, W, Wx, Wxd)
+
+    def apply(self, st, W, f):
+        _bump_stop_apply_jit(self.mi, self.mj, self.axis, st.mb, st.P, st.A, st.r, st.R, W, f)
 
     def energy(self, P, A, V, W, Om, ch, out):
         _bump_stop_energy_jit(self.mi, self.mj, self.axis, self.clearance, self.k,
-                              self.two_sided, self.table.x, self.table.y, self.table.offsets,
+                              self.two_sided, self.t_x, self.t_y, self.t_offsets,
                               P, A, V, W, Om, ch, out)

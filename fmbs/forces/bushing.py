@@ -30,7 +30,7 @@ from ..rotations import rotation_vector
 from ..vec3 import cross, dot, matTvec, matvec, row3, scale, sub
 from .base import ForceFamily, TablePack, check_table
 from .kinematics import apply_force, apply_torque, pair_power
-from .spring_damper import interp_extrap, interp_extrap_integral
+from .spring_damper import interp_extrap, interp_extrap_integral, interp_slope
 
 COMPONENTS = ("x", "y", "z", "rx", "ry", "rz")
 
@@ -67,14 +67,41 @@ def relative_frame_coordinates(mi, mj, P, A, V, W, x, xd):
 
 
 @njit(cache=True)
-def apply_wrench_pair(f, bi, bj, Wr, A, mi, p_j, r, R):
-    """Wrench Wr (force, torque in marker i axes) on body I at p_j, and −Wr on body J."""
-    F_W = matvec(A, mi, (Wr[0], Wr[1], Wr[2]))
-    T_W = matvec(A, mi, (Wr[3], Wr[4], Wr[5]))
-    apply_force(f, bi, F_W, p_j, r, R)
-    apply_torque(f, bi, T_W, R)
-    apply_force(f, bj, scale(-1.0, F_W), p_j, r, R)
-    apply_torque(f, bj, scale(-1.0, T_W), R)
+def bushing_law(e, x, xd, K, D, W0, t_x, t_y, t_o, w):
+    """The law of element e: the wrench on body J at marker j in marker i axes,
+    w = −(K x + D ẋ + W0 + F_tab(x)), into ``w`` (6)."""
+    for a in range(6):
+        acc = W0[e, a]
+        for b in range(6):
+            acc += K[e, a, b] * x[b] + D[e, a, b] * xd[b]
+        k = 6 * e + a
+        if t_o[k + 1] > t_o[k]:
+            acc += interp_slope(x[a], t_x[t_o[k]:t_o[k + 1]], t_y[t_o[k]:t_o[k + 1]])[0]
+        w[a] = -acc
+
+
+@njit(cache=True)
+def bushing_tangents(e, x, K, D, t_x, t_y, t_o, wx, wxd):
+    """∂w/∂x = −(K + diag F_tab′(x)) (the slopes of the table segments) and ∂w/∂ẋ = −D of
+    ``bushing_law`` into wx, wxd (6 × 6)."""
+    for a in range(6):
+        for b in range(6):
+            wx[a, b] = -K[e, a, b]
+            wxd[a, b] = -D[e, a, b]
+        k = 6 * e + a
+        if t_o[k + 1] > t_o[k]:
+            wx[a, a] -= interp_slope(x[a], t_x[t_o[k]:t_o[k + 1]], t_y[t_o[k]:t_o[k + 1]])[1]
+
+
+@njit(cache=True)
+def apply_wrench_on_j(f, bi, bj, w, A, mi, p_j, r, R):
+    """The wrench w (force, torque in marker i axes) on body J at p_j and −w on body I."""
+    F_W = matvec(A, mi, (w[0], w[1], w[2]))
+    T_W = matvec(A, mi, (w[3], w[4], w[5]))
+    apply_force(f, bi, scale(-1.0, F_W), p_j, r, R)
+    apply_torque(f, bi, scale(-1.0, T_W), R)
+    apply_force(f, bj, F_W, p_j, r, R)
+    apply_torque(f, bj, T_W, R)
 
 
 @njit(cache=True)
@@ -83,21 +110,35 @@ def _bushing_jit(mi, mj, K, D, W0, t_x, t_y, t_o, mb, P, A, V, W, r, R, f, ch):
         return
     x = np.empty(6)
     xd = np.empty(6)
-    Wr = np.empty(6)
+    w = np.empty(6)
     for e in range(mi.size):
         relative_frame_coordinates(mi[e], mj[e], P, A, V, W, x, xd)
-        for a in range(6):
-            acc = W0[e, a]
-            for b in range(6):
-                acc += K[e, a, b] * x[b] + D[e, a, b] * xd[b]
-            k = 6 * e + a
-            if t_o[k + 1] > t_o[k]:
-                acc += interp_extrap(x[a], t_x[t_o[k]:t_o[k + 1]], t_y[t_o[k]:t_o[k + 1]])
-            Wr[a] = acc
-        apply_wrench_pair(f, mb[mi[e]], mb[mj[e]], Wr, A, mi[e], row3(P, mj[e]), r, R)
+        bushing_law(e, x, xd, K, D, W0, t_x, t_y, t_o, w)
+        apply_wrench_on_j(f, mb[mi[e]], mb[mj[e]], w, A, mi[e], row3(P, mj[e]), r, R)
         for k in range(6):
             ch[e, k] = x[k]
-            ch[e, 6 + k] = -Wr[k]  # the wrench on body J, marker i axes
+            ch[e, 6 + k] = w[k]  # the wrench on body J, marker i axes
+
+
+@njit(cache=True)
+def frame_coordinates_jit(mi, mj, P, A, V, W, X, Xd):
+    """x and ẋ (``relative_frame_coordinates``) of every frame-to-frame element."""
+    for e in range(mi.size):
+        relative_frame_coordinates(mi[e], mj[e], P, A, V, W, X[e], Xd[e, :6])
+
+
+@njit(cache=True)
+def _bushing_law_jit(K, D, W0, t_x, t_y, t_o, X, Xd, Wl, Wx, Wxd):
+    for e in range(K.shape[0]):
+        bushing_law(e, X[e], Xd[e], K, D, W0, t_x, t_y, t_o, Wl[e])
+        bushing_tangents(e, X[e], K, D, t_x, t_y, t_o, Wx[e], Wxd[e])
+
+
+@njit(cache=True)
+def apply_wrench_jit(mi, mj, mb, P, A, r, R, Wl, f):
+    """The wrenches Wl (n, 6) on body J of frame-to-frame elements onto the bodies' forces."""
+    for e in range(mi.size):
+        apply_wrench_on_j(f, mb[mi[e]], mb[mj[e]], Wl[e], A, mi[e], row3(P, mj[e]), r, R)
 
 
 @njit(cache=True)
@@ -165,6 +206,11 @@ def _matrix6(name, label, value):
 
 class Bushing(ForceFamily):
     family = "bushing"
+    arrays = (("mi", "i8", 1), ("mj", "i8", 1), ("K", "f8", 3), ("D", "f8", 3),
+              ("W0", "f8", 2), ("t_x", "f8", 1), ("t_y", "f8", 1), ("t_offsets", "i8", 1))
+    # x, ẋ: relative_frame_coordinates; w: the wrench on body J, marker i axes
+    law_shape = (6, 6, 6)
+    rotation_coordinates = (3, 4, 5)
     channels = (("displacement", "m, rad", ("x", "y", "z", "rx", "ry", "rz"),
                  "marker j relative to marker i: translation [m] and rotation vector [rad], "
                  "marker i axes"),
@@ -200,13 +246,19 @@ class Bushing(ForceFamily):
         self.K = np.array([e.params["stiffness"] for e in self.elements]).reshape(-1, 6, 6)
         self.D = np.array([e.params["damping"] for e in self.elements]).reshape(-1, 6, 6)
         self.W0 = np.array([e.params["preload"] for e in self.elements]).reshape(-1, 6)
-        self.tables = TablePack([e.params["tables"].get(c) for e in self.elements
-                                 for c in COMPONENTS])
+        tables = TablePack([e.params["tables"].get(c) for e in self.elements
+                            for c in COMPONENTS])
+        self.t_x, self.t_y, self.t_offsets = tables.x, tables.y, tables.offsets
 
-    def evaluate(self, t, mb, P, A, V, W, r, R, fvals, lam, f, ch):
-        _bushing_jit(self.mi, self.mj, self.K, self.D, self.W0, self.tables.x, self.tables.y,
-                     self.tables.offsets, mb, P, A, V, W, r, R, f, ch)
+    def coordinates(self, st, X, Xd):
+        frame_coordinates_jit(self.mi, self.mj, st.P, st.A, st.V, st.W, X, Xd)
+
+    def law(self, st, X, Xd, W, Wx, Wxd):
+        _bushing_law_jit(*self.kernel_arrays()[2:], X, Xd, W, Wx, Wxd)
+
+    def apply(self, st, W, f):
+        apply_wrench_jit(self.mi, self.mj, st.mb, st.P, st.A, st.r, st.R, W, f)
 
     def energy(self, P, A, V, W, Om, ch, out):
-        _bushing_energy_jit(self.mi, self.mj, self.K, self.D, self.W0, self.tables.x,
-                            self.tables.y, self.tables.offsets, P, A, V, W, Om, ch, out)
+        _bushing_energy_jit(self.mi, self.mj, self.K, self.D, self.W0, self.t_x,
+                            self.t_y, self.t_offsets, P, A, V, W, Om, ch, out)

@@ -44,6 +44,14 @@ def interp_extrap(x, xs, ys):
 
 
 @njit(cache=True)
+def interp_slope(x, xs, ys):
+    """``interp_extrap`` at x and its derivative, the slope of the segment it uses."""
+    k = _segment(x, xs)
+    slope = (ys[k + 1] - ys[k]) / (xs[k + 1] - xs[k])
+    return ys[k] + slope * (x - xs[k]), slope
+
+
+@njit(cache=True)
 def _antiderivative(x, xs, ys):
     """∫ from xs[0] to x of ``interp_extrap``: the trapezoids of the whole segments below x
     plus the part of x's segment (the end segments extended with their slopes)."""
@@ -75,11 +83,37 @@ def line_kinematics(mi, mj, P, V):
 
 @njit
 def elastic_tension(e, delta, k, f0, tk_x, tk_y, tk_o):
-    """The elastic part k δ + F0 + F_k(δ) of element e's tension at the deflection δ = l − l0."""
+    """The elastic part k δ + F0 + F_k(δ) of element e's tension at the deflection δ = l − l0,
+    and its derivative k + F_k′(δ) (the slope of the table segment)."""
     F = k[e] * delta + f0[e]
+    dF = k[e]
     if tk_o[e + 1] > tk_o[e]:
-        F += interp_extrap(delta, tk_x[tk_o[e]:tk_o[e + 1]], tk_y[tk_o[e]:tk_o[e + 1]])
-    return F
+        Ft, slope = interp_slope(delta, tk_x[tk_o[e]:tk_o[e + 1]], tk_y[tk_o[e]:tk_o[e + 1]])
+        F += Ft
+        dF += slope
+    return F, dF
+
+
+@njit
+def spring_damper_law(e, length, rate, k, c, l0, f0, tk_x, tk_y, tk_o, tc_x, tc_y, tc_o):
+    """The law of element e: tension F(l, l̇) = k (l − l0) + F0 + F_k(l − l0) + c l̇ + F_c(l̇)
+    and its derivatives ∂F/∂l, ∂F/∂l̇ (exact; tables: the slope of the segment)."""
+    F, dF_dl = elastic_tension(e, length - l0[e], k, f0, tk_x, tk_y, tk_o)
+    F += c[e] * rate
+    dF_dld = c[e]
+    if tc_o[e + 1] > tc_o[e]:
+        Fc, slope = interp_slope(rate, tc_x[tc_o[e]:tc_o[e + 1]], tc_y[tc_o[e]:tc_o[e + 1]])
+        F += Fc
+        dF_dld += slope
+    return F, dF_dl, dF_dld
+
+
+@njit
+def apply_line_force(f, bi, bj, F, u, p_j, r, R):
+    """A tension F along the unit vector u (i → j) at marker j's origin: F u on body I, −F u on
+    body J (the map of the law output of a line element to the bodies' forces)."""
+    apply_force(f, bi, scale(F, u), p_j, r, R)
+    apply_force(f, bj, scale(-F, u), p_j, r, R)
 
 
 @njit(cache=True)
@@ -87,14 +121,38 @@ def _spring_damper_jit(mi, mj, k, c, l0, f0, tk_x, tk_y, tk_o, tc_x, tc_y, tc_o,
                        R, f, ch):
     for e in range(mi.size):
         length, rate, u, p_j = line_kinematics(mi[e], mj[e], P, V)
-        F = elastic_tension(e, length - l0[e], k, f0, tk_x, tk_y, tk_o) + c[e] * rate
-        if tc_o[e + 1] > tc_o[e]:
-            F += interp_extrap(rate, tc_x[tc_o[e]:tc_o[e + 1]], tc_y[tc_o[e]:tc_o[e + 1]])
-        apply_force(f, mb[mi[e]], scale(F, u), p_j, r, R)
-        apply_force(f, mb[mj[e]], scale(-F, u), p_j, r, R)
+        F = spring_damper_law(e, length, rate, k, c, l0, f0, tk_x, tk_y, tk_o, tc_x, tc_y,
+                              tc_o)[0]
+        apply_line_force(f, mb[mi[e]], mb[mj[e]], F, u, p_j, r, R)
         ch[e, 0] = length
         ch[e, 1] = rate
         ch[e, 2] = F
+
+
+@njit(cache=True)
+def _spring_damper_law_jit(k, c, l0, f0, tk_x, tk_y, tk_o, tc_x, tc_y, tc_o, X, Xd, W, Wx,
+                           Wxd):
+    """The law and its tangents of every element at X (n, 1) = l, Xd (n, 1) = l̇."""
+    for e in range(k.size):
+        W[e, 0], Wx[e, 0, 0], Wxd[e, 0, 0] = spring_damper_law(
+            e, X[e, 0], Xd[e, 0], k, c, l0, f0, tk_x, tk_y, tk_o, tc_x, tc_y, tc_o)
+
+
+@njit(cache=True)
+def line_coordinates_jit(mi, mj, P, V, X, Xd):
+    """x = l and ẋ = l̇ of every line element (spring–damper, bilinear damper)."""
+    for e in range(mi.size):
+        length, rate, _, _ = line_kinematics(mi[e], mj[e], P, V)
+        X[e, 0] = length
+        Xd[e, 0] = rate
+
+
+@njit(cache=True)
+def apply_line_jit(mi, mj, mb, P, V, r, R, W, f):
+    """The tensions W (n, 1) of line elements onto the bodies' forces f at the marker states."""
+    for e in range(mi.size):
+        _, _, u, p_j = line_kinematics(mi[e], mj[e], P, V)
+        apply_line_force(f, mb[mi[e]], mb[mj[e]], W[e, 0], u, p_j, r, R)
 
 
 @njit(cache=True)
@@ -111,12 +169,17 @@ def _spring_damper_energy_jit(mi, mj, k, l0, f0, tk_x, tk_y, tk_o, P, V, Om, ch,
         absorbed = -pair_power(scale(-ch[e, 2], u), (0.0, 0.0, 0.0), p_j, mi[e], mj[e], P, V,
                                Om)
         out[e, 0] = V_e
-        out[e, 1] = absorbed - elastic_tension(e, delta, k, f0, tk_x, tk_y, tk_o) * rate
+        out[e, 1] = absorbed - elastic_tension(e, delta, k, f0, tk_x, tk_y, tk_o)[0] * rate
         out[e, 2] = 0.0
 
 
 class SpringDamper(ForceFamily):
     family = "spring_damper"
+    arrays = (("mi", "i8", 1), ("mj", "i8", 1), ("k", "f8", 1), ("c", "f8", 1),
+              ("l0", "f8", 1), ("f0", "f8", 1), ("tk_x", "f8", 1), ("tk_y", "f8", 1),
+              ("tk_offsets", "i8", 1), ("tc_x", "f8", 1), ("tc_y", "f8", 1),
+              ("tc_offsets", "i8", 1))
+    law_shape = (1, 1, 1)  # x = l, ẋ = l̇, w = the tension F
     channels = (("length", "m", (), "distance between the origins of markers i and j"),
                 ("velocity", "m/s", (), "rate of the length (positive when extending)"),
                 ("force", "N", (), "force along the line i-j, tension positive"))
@@ -143,14 +206,20 @@ class SpringDamper(ForceFamily):
         self.c = np.array([float(p["damping"]) for p in P])
         self.l0 = np.array([float(p["free_length"]) for p in P])
         self.f0 = np.array([float(p["preload"]) for p in P])
-        self.tk = TablePack([p["force_table"] for p in P])
-        self.tc = TablePack([p["damping_table"] for p in P])
+        tk = TablePack([p["force_table"] for p in P])
+        tc = TablePack([p["damping_table"] for p in P])
+        self.tk_x, self.tk_y, self.tk_offsets = tk.x, tk.y, tk.offsets
+        self.tc_x, self.tc_y, self.tc_offsets = tc.x, tc.y, tc.offsets
 
-    def evaluate(self, t, mb, P, A, V, W, r, R, fvals, lam, f, ch):
-        _spring_damper_jit(self.mi, self.mj, self.k, self.c, self.l0, self.f0, self.tk.x,
-                           self.tk.y, self.tk.offsets, self.tc.x, self.tc.y, self.tc.offsets,
-                           mb, P, V, r, R, f, ch)
+    def coordinates(self, st, X, Xd):
+        line_coordinates_jit(self.mi, self.mj, st.P, st.V, X, Xd)
+
+    def law(self, st, X, Xd, W, Wx, Wxd):
+        _spring_damper_law_jit(*self.kernel_arrays()[2:], X, Xd, W, Wx, Wxd)
+
+    def apply(self, st, W, f):
+        apply_line_jit(self.mi, self.mj, st.mb, st.P, st.V, st.r, st.R, W, f)
 
     def energy(self, P, A, V, W, Om, ch, out):
-        _spring_damper_energy_jit(self.mi, self.mj, self.k, self.l0, self.f0, self.tk.x,
-                                  self.tk.y, self.tk.offsets, P, V, Om, ch, out)
+        _spring_damper_energy_jit(self.mi, self.mj, self.k, self.l0, self.f0, self.tk_x,
+                                  self.tk_y, self.tk_offsets, P, V, Om, ch, out)

@@ -30,7 +30,7 @@ from ..checks import real_array
 from ..results import ChannelSpec
 from ..vec3 import matvec, row3, sub
 from .base import ENERGY_SUFFIX, ForceFamily
-from .bushing import apply_wrench_pair, relative_frame_coordinates
+from .bushing import apply_wrench_on_j, relative_frame_coordinates
 from .friction import joint_friction
 from .kinematics import pair_power
 
@@ -44,35 +44,118 @@ def c_callback(function):
 
 
 _force_at = callbacks.function_at(SIGNATURE)
+#: relative step of the central differences of a user law (ε^(1/3): truncation ≈ round-off)
+DIFF_STEP = 6e-6
 
 
 @njit(cache=True)
-def _user_jit(fun_addr, fun_idx, mi, mj, params, lam_rows, lam_offsets, t, lam, mb, P, A, V, W,
-              r, R, w_B, w_C, f, ch):
+def user_coordinates(mi, mj, mb, nb, P, A, V, W, R, w_B, w_C, x, xd):
+    """x (6) and ẋ (9) of a user force: ``relative_frame_coordinates`` and the spin of body J
+    (``spin_rate_of_body_j``)."""
+    relative_frame_coordinates(mi, mj, P, A, V, W, x, xd)
+    spin_rate_of_body_j(mb[mj], nb, mi, A, R, w_B, w_C, xd)
+
+
+@njit(cache=True)
+def reactions_of(e, lam, lam_rows, lam_offsets):
+    """The multipliers of element e's joint (its ``lam`` argument)."""
+    lam_e = np.empty(lam_offsets[e + 1] - lam_offsets[e])
+    for k in range(lam_e.size):
+        lam_e[k] = lam[lam_rows[lam_offsets[e] + k]]
+    return lam_e
+
+
+@njit(cache=True)
+def parameters_of(e, params, in_slots, in_offsets, in_at, fvals, work):
+    """The ``params`` argument of element e: its row, or for an element that reads inputs a
+    copy in ``work`` with (u, u̇, ü) of each of its inputs from ``in_at[e]`` on."""
+    if in_offsets[e + 1] == in_offsets[e]:
+        return params[e]
+    for k in range(params.shape[1]):
+        work[k] = params[e, k]
+    for i in range(in_offsets[e + 1] - in_offsets[e]):
+        for d in range(3):
+            work[in_at[e] + 3 * i + d] = fvals[in_slots[in_offsets[e] + i], d]
+    return work
+
+
+@njit(cache=True)
+def _user_jit(fun_addr, fun_idx, mi, mj, params, lam_rows, lam_offsets, in_slots, in_offsets,
+              in_at, t, lam, fvals, mb, P, A, V, W, r, R, w_B, w_C, f, ch):
     if mi.size == 0:  # no element: skip the scratch allocations (called every residual)
         return
     x = np.empty(6)
     xd = np.empty(9)
     w = np.empty(6)
+    work = np.empty(params.shape[1])
     nb = w_B.shape[0]
     for e in range(mi.size):
-        relative_frame_coordinates(mi[e], mj[e], P, A, V, W, x, xd)
-        spin_rate_of_body_j(mb[mj[e]], nb, mi[e], A, R, w_B, w_C, xd)
-        lam_e = np.empty(lam_offsets[e + 1] - lam_offsets[e])
-        for k in range(lam_e.size):
-            lam_e[k] = lam[lam_rows[lam_offsets[e] + k]]
+        user_coordinates(mi[e], mj[e], mb, nb, P, A, V, W, R, w_B, w_C, x, xd)
+        lam_e = reactions_of(e, lam, lam_rows, lam_offsets)
+        p = parameters_of(e, params, in_slots, in_offsets, in_at, fvals, work)
         w[:] = 0.0
-        _force_at(fun_addr[fun_idx[e]])(t, x, xd, lam_e, params[e], w)
-        Wr = -w  # wrench on body I
-        apply_wrench_pair(f, mb[mi[e]], mb[mj[e]], Wr, A, mi[e], row3(P, mj[e]), r, R)
+        _force_at(fun_addr[fun_idx[e]])(t, x, xd, lam_e, p, w)
+        apply_wrench_on_j(f, mb[mi[e]], mb[mj[e]], w, A, mi[e], row3(P, mj[e]), r, R)
         for k in range(6):
             ch[e, k] = x[k]
             ch[e, 6 + k] = w[k]
 
 
 @njit(cache=True)
-def _user_outputs_jit(fun_addr, fun_idx, out_offsets, mi, mj, params, lam_rows, lam_offsets, t,
-                      lam, mb, P, A, V, W, R, w_B, w_C, out):
+def _user_coordinates_jit(mi, mj, mb, P, A, V, W, R, w_B, w_C, X, Xd):
+    nb = w_B.shape[0]
+    for e in range(mi.size):
+        user_coordinates(mi[e], mj[e], mb, nb, P, A, V, W, R, w_B, w_C, X[e], Xd[e])
+
+
+@njit(cache=True)
+def _user_law_jit(fun_addr, fun_idx, params, lam_rows, lam_offsets, in_slots, in_offsets, in_at,
+                  t, lam, fvals, X, Xd, Wl, Wx, Wxd):
+    """The user functions' wrenches at (X, Xd) and their derivatives by central differences
+    of the function at the element, steps h = DIFF_STEP·max(1, |x_k|) (truncation O(h²),
+    round-off O(ε/h): about 1e-10 relative for a smooth law)."""
+    w = np.empty(6)
+    wp = np.empty(6)
+    xx = np.empty(6)
+    xxd = np.empty(9)
+    work = np.empty(params.shape[1])
+    for e in range(fun_idx.size):
+        fun = _force_at(fun_addr[fun_idx[e]])
+        lam_e = reactions_of(e, lam, lam_rows, lam_offsets)
+        p = parameters_of(e, params, in_slots, in_offsets, in_at, fvals, work)
+        w[:] = 0.0
+        fun(t, X[e], Xd[e], lam_e, p, w)
+        Wl[e, :] = w
+        for c in range(15):
+            xx[:] = X[e]
+            xxd[:] = Xd[e]
+            value = xx[c] if c < 6 else xxd[c - 6]
+            h = DIFF_STEP * max(1.0, abs(value))
+            span = (value + h) - (value - h)
+            for sign in (1.0, -1.0):
+                if c < 6:
+                    xx[c] = value + sign * h
+                else:
+                    xxd[c - 6] = value + sign * h
+                wp[:] = 0.0
+                fun(t, xx, xxd, lam_e, p, wp)
+                for a in range(6):
+                    if c < 6:
+                        Wx[e, a, c] += sign * wp[a] / span
+                    else:
+                        Wxd[e, a, c - 6] += sign * wp[a] / span
+
+
+@njit(cache=True)
+def _user_apply_jit(mi, mj, mb, P, A, r, R, Wl, f):
+    for e in range(mi.size):
+        apply_wrench_on_j(f, mb[mi[e]], mb[mj[e]], Wl[e], A, mi[e], row3(P, mj[e]), r, R)
+
+
+@njit(cache=True)
+def _user_outputs_jit(fun_addr, fun_idx, out_offsets, mi, mj, params, lam_rows, lam_offsets,
+                      in_slots, in_offsets, in_at, t, lam, fvals, mb, P, A, V, W, R, w_B, w_C,
+                      out):
     """The derived outputs of every element with ``UserOutputs`` into ``out`` (its columns
     ``out_offsets[e]:out_offsets[e + 1]``), from the same arguments as its force function."""
     x = np.empty(6)
@@ -81,13 +164,12 @@ def _user_outputs_jit(fun_addr, fun_idx, out_offsets, mi, mj, params, lam_rows, 
     for e in range(mi.size):
         if fun_idx[e] < 0:
             continue
-        relative_frame_coordinates(mi[e], mj[e], P, A, V, W, x, xd)
-        spin_rate_of_body_j(mb[mj[e]], nb, mi[e], A, R, w_B, w_C, xd)
-        lam_e = np.empty(lam_offsets[e + 1] - lam_offsets[e])
-        for k in range(lam_e.size):
-            lam_e[k] = lam[lam_rows[lam_offsets[e] + k]]
+        user_coordinates(mi[e], mj[e], mb, nb, P, A, V, W, R, w_B, w_C, x, xd)
+        lam_e = reactions_of(e, lam, lam_rows, lam_offsets)
+        p = parameters_of(e, params, in_slots, in_offsets, in_at, fvals,
+                          np.empty(params.shape[1]))
         values = np.zeros(out_offsets[e + 1] - out_offsets[e])
-        _force_at(fun_addr[fun_idx[e]])(t, x, xd, lam_e, params[e], values)
+        _force_at(fun_addr[fun_idx[e]])(t, x, xd, lam_e, p, values)
         out[out_offsets[e]:out_offsets[e + 1]] = values
 
 
@@ -169,6 +251,12 @@ class UserOutputs:
 
 class UserForce(ForceFamily):
     family = "user"
+    arrays = (("fun_addr", "i8", 1), ("fun_idx", "i8", 1), ("mi", "i8", 1), ("mj", "i8", 1),
+              ("params", "f8", 2), ("lam_rows", "i8", 1), ("lam_offsets", "i8", 1),
+              ("in_slots", "i8", 1), ("in_offsets", "i8", 1), ("in_at", "i8", 1))
+    # x (6), ẋ (9: with the spin of body J, ``spin_rate_of_body_j``), w: the wrench on J
+    law_shape = (6, 9, 6)
+    rotation_coordinates = (3, 4, 5)
     channels = (("displacement", "m, rad", ("x", "y", "z", "rx", "ry", "rz"),
                  "marker j relative to marker i: translation [m] and rotation vector [rad], "
                  "marker i axes"),
@@ -207,10 +295,17 @@ class UserForce(ForceFamily):
         self._compiled = {}  # the callbacks and their addresses, built on first use
         self.fun_idx = np.array([functions.index(e.params["function"]) for e in self.elements],
                                 dtype=np.int64)
-        width = max(1, max(e.params["params"].size for e in self.elements))
+        inputs = [e.params.get("inputs") or () for e in self.elements]
+        width = max(1, max(e.params["params"].size + 3 * len(i)
+                           for e, i in zip(self.elements, inputs)))
         self.params = np.zeros((self.n, width))
         for k, e in enumerate(self.elements):
             self.params[k, : e.params["params"].size] = e.params["params"]
+        # inputs read by the function: (u, u̇, ü) of each after the given parameters
+        self.in_slots = np.array([register_time_function(u) for i in inputs for u in i],
+                                 dtype=np.int64)
+        self.in_offsets = np.cumsum([0] + [len(i) for i in inputs]).astype(np.int64)
+        self.in_at = np.array([e.params["params"].size for e in self.elements], dtype=np.int64)
         rows, off = [], [0]
         for e in self.elements:
             jr = (joint_rows(e.params["joint"], f"user force '{e.name}'") if e.params["joint"]
@@ -267,7 +362,7 @@ class UserForce(ForceFamily):
         """The ``UserOutputs`` channels of element e (``()`` if it has none)."""
         return () if self.outputs[e] is None else self.outputs[e].channels
 
-    def evaluate_outputs(self, t, mb, P, A, V, W, R, w_B, w_C, lam, out, params=None):
+    def evaluate_outputs(self, t, mb, P, A, V, W, R, w_B, w_C, lam, fvals, out, params=None):
         """The derived outputs of all elements into ``out`` (``out_offsets[-1]`` values) from
         the marker states of a System; only at output points (fmbs/outputs.py). ``params``
         in place of the elements' own: a run's (system.SwitchState.user_params)."""
@@ -275,18 +370,45 @@ class UserForce(ForceFamily):
             return
         _user_outputs_jit(self.out_addr, self.out_idx, self.out_offsets, self.mi, self.mj,
                           self.params if params is None else params, self.lam_rows,
-                          self.lam_offsets, float(t), lam, mb, P, A, V, W, R, w_B, w_C, out)
+                          self.lam_offsets, self.in_slots, self.in_offsets, self.in_at,
+                          float(t), lam, fvals, mb, P, A, V, W, R, w_B, w_C, out)
 
     def energy(self, P, A, V, W, Om, ch, out):
         _user_energy_jit(self.mi, self.mj, self.friction, P, A, V, Om, ch, out)
 
-    def kernel_arrays(self, params=None):
-        """The family's arrays of the kernels; ``params`` in place of the elements' own (a
-        run's, system.SwitchState.user_params)."""
-        return (self.fun_addr, self.fun_idx, self.mi, self.mj,
-                self.params if params is None else params, self.lam_rows, self.lam_offsets)
+    def coordinates(self, st, X, Xd):
+        _user_coordinates_jit(self.mi, self.mj, st.mb, st.P, st.A, st.V, st.W, st.R, st.w_B,
+                              st.w_C, X, Xd)
 
-    def evaluate(self, t, mb, P, A, V, W, r, R, fvals, lam, f, ch, params=None):
-        w_B, w_C = self.body_angular_velocities  # set by System (its scratch arrays)
-        _user_jit(*self.kernel_arrays(params), float(t), lam, mb, P, A, V, W, r, R, w_B, w_C,
-                  f, ch)
+    def law(self, st, X, Xd, W, Wx, Wxd):
+        """The user functions' wrenches; ∂w/∂x, ∂w/∂ẋ by central differences of the function
+        at the element (``_user_law_jit``), at the fixed multipliers ``st.lam``."""
+        Wx[:] = 0.0
+        Wxd[:] = 0.0
+        _user_law_jit(self.fun_addr, self.fun_idx, self.params, self.lam_rows,
+                      self.lam_offsets, self.in_slots, self.in_offsets, self.in_at,
+                      float(st.t), st.lam, st.fvals, X, Xd, W, Wx, Wxd)
+
+    def input_map(self, st, X, Xd, slots):
+        """∂w/∂u: central differences of the law in the inputs' values u (their rates held),
+        step DIFF_STEP·max(1, |u|)."""
+        nx, nxd, nw = self.law_shape
+        out = np.zeros((self.n, nw, len(slots)))
+        for i, slot in enumerate(slots):
+            if slot not in self.in_slots:
+                continue
+            u = st.fvals[slot, 0]
+            h = DIFF_STEP * max(1.0, abs(u))
+            W = []
+            for value in (u + h, u - h):
+                fvals = st.fvals.copy()
+                fvals[slot, 0] = value
+                Wl = np.zeros((self.n, nw))
+                self.law(st._replace(fvals=fvals), X, Xd, Wl, np.zeros((self.n, nw, nx)),
+                         np.zeros((self.n, nw, nxd)))
+                W.append(Wl)
+            out[:, :, i] = (W[0] - W[1]) / ((u + h) - (u - h))
+        return out
+
+    def apply(self, st, W, f):
+        _user_apply_jit(self.mi, self.mj, st.mb, st.P, st.A, st.r, st.R, W, f)

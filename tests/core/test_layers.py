@@ -28,7 +28,7 @@ LAYER = {
     # 7 campaign (planned): load-case sweeps on Dask
     "fmbs.campaign": 7,
     # 6 analysis (planned): stress recovery, linearization
-    "fmbs.stress": 6, "fmbs.linear": 6,
+    "fmbs.stress": 6, "fmbs.linear": 6, "fmbs.linear.linearize": 6,
     # 5 run: a time simulation and the static equilibrium of a System
     "fmbs.simulate": 5, "fmbs.statics": 5,
     # 4 on a System: its DAE forms, switch events, output channels and their recording, and
@@ -66,7 +66,7 @@ LAYER = {
     "fmbs.callbacks": 0, "fmbs.kernel_args": 0, "fmbs.kernel_cache": 0,
 }
 #: layers of the plan whose modules are not written yet
-PLANNED = {"fmbs.campaign", "fmbs.stress", "fmbs.linear"}
+PLANNED = {"fmbs.campaign", "fmbs.stress"}
 #: known cycles outside fmbs, each to be broken and then removed here: contact.py holds both the
 #: contact kernels that contact_channels evaluates and the builders (add_rigid_contact,
 #: wheel_outputs) that use contact_channels; the fix is to move the kernels to a module below both
