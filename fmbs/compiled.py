@@ -191,9 +191,9 @@ class Evaluation:
         self._entry = None
 
     def __call__(self, t, q, v, lam_full):
-        q = np.ascontiguousarray(q, dtype=float)
-        v = np.ascontiguousarray(v, dtype=float)
-        lam_full = np.ascontiguousarray(lam_full, dtype=float)
+        # writable C arrays: a read-only one (a frozen System's q0) would be another type
+        q, v, lam_full = (np.require(a, dtype=float, requirements=("C", "W"))
+                          for a in (q, v, lam_full))
         if self._entry is None:
             self._entry = entry_point(evaluate_system, 0.0, q, v, lam_full, self.args)
         self._entry(float(t), q, v, lam_full, self.args)

@@ -396,11 +396,12 @@ class System:
                     self._lam_full(lam, state.rows))
         return self._forces_kinematics_done(t, lam_full, state)
 
-    def marker_states(self, t, lam_full):
-        """The ``forces.base.MarkerStates`` of the last evaluation (the scratch arrays)."""
+    def marker_states(self, t, lam_full, state=None):
+        """The ``forces.base.MarkerStates`` of the last evaluation (the scratch arrays), with
+        the user-force parameters of ``state`` (default: a fresh ``state()``)."""
         return MarkerStates(self.marker_body_force, self._mP, self._mA, self._mV, self._mW,
                             self._r_f, self._R_f, self._w, self._wc, self._fvals, float(t),
-                            lam_full)
+                            lam_full, self._state(state).user_params)
 
     def fold_forces(self, f):
         """Generalised forces (nv,) of body forces ``f`` ((n_bodies + flexible markers) × 6,

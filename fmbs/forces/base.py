@@ -92,7 +92,8 @@ class MarkerStates(NamedTuple):
     V, W, the body of every marker for forces ``mb`` (a flexible body's markers: pseudo bodies,
     fmbs/flexible/kernels.py) with the positions r and rotations R of those bodies, the
     angular velocities w_B, w_C of the rigid bodies (fmbs/system.py), the values ``fvals`` of
-    all time functions (n × 3: f, f', f''), the time t and all multipliers ``lam``."""
+    all time functions (n × 3: f, f', f''), the time t, all multipliers ``lam`` and the user
+    forces' parameters of the run (system.SwitchState.user_params, writable)."""
 
     mb: np.ndarray
     P: np.ndarray
@@ -106,6 +107,7 @@ class MarkerStates(NamedTuple):
     fvals: np.ndarray
     t: float
     lam: np.ndarray
+    user_params: np.ndarray
 
 
 class ForceFamily:

@@ -382,10 +382,11 @@ class UserForce(ForceFamily):
 
     def law(self, st, X, Xd, W, Wx, Wxd):
         """The user functions' wrenches; ∂w/∂x, ∂w/∂ẋ by central differences of the function
-        at the element (``_user_law_jit``), at the fixed multipliers ``st.lam``."""
+        at the element (``_user_law_jit``), at the fixed multipliers ``st.lam``, with the run's
+        parameters ``st.user_params``."""
         Wx[:] = 0.0
         Wxd[:] = 0.0
-        _user_law_jit(self.fun_addr, self.fun_idx, self.params, self.lam_rows,
+        _user_law_jit(self.fun_addr, self.fun_idx, st.user_params, self.lam_rows,
                       self.lam_offsets, self.in_slots, self.in_offsets, self.in_at,
                       float(st.t), st.lam, st.fvals, X, Xd, W, Wx, Wxd)
 

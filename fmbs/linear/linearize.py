@@ -120,7 +120,8 @@ def force_tangents(system, t, q, v, lam=None, *, evaluation=None):
     q, v = _state(s, q, v)
     lam_full = np.zeros(s.n_rows_full) if lam is None else s._lam_full(lam)
     (evaluation or s._evaluate)(t, q, v, lam_full)
-    st = s.marker_states(t, lam_full)._replace(fvals=s._fvals.copy())
+    st = s.marker_states(t, lam_full, evaluation and evaluation.state)._replace(
+        fvals=s._fvals.copy())
     fams = _Families(s, st)
     nv = s.nv
     W_bar = [W for _, _, W, _, _ in fams.parts]
@@ -282,7 +283,8 @@ def _input_forces(system, t, q, v, lam, ev, slots):
     s = system
     lam_full = s._lam_full(lam)
     ev(t, q, v, lam_full)
-    fams = _Families(s, s.marker_states(t, lam_full)._replace(fvals=s._fvals.copy()))
+    fams = _Families(s, s.marker_states(t, lam_full, ev.state)._replace(
+        fvals=s._fvals.copy()))
     maps = [fam.input_map(fams.st, X, Xd, slots)
             for (fam, X, *_), Xd in zip(fams.parts, fams.rates())]
     return np.column_stack([fams.forces([m[:, :, i] for m in maps])
