@@ -5,8 +5,8 @@ GEARBODIES D4.2 §5.3.3: 44 kN/mm and 400 kN s/m vertically, 18 kN/mm and 100 kN
 (``wheelrail.track.TrackFlexibility``), guided by a planar joint in the track's cross-section
 with a roll spring (assumed); its contact marker lies on the track centre line, where the
 contact element expects the track frame. The wheels touch the rails through rigid
-(constraint) contacts, one per wheel (``wheelrail.contact.add_rigid_contact``): the normal
-force is a multiplier, and a wheel lifts when it falls to zero. With the elastic Hertz
+(constraint) contacts, one per wheel (``wheelrail.contact_channels.add_rigid_contact``): the
+normal force is a multiplier, and a wheel lifts when it falls to zero. With the elastic Hertz
 contact instead, the light rail bodies on the stiff contact made a first version of this
 model about 40 times slower (4.4e5 steps for 2 s against 1.1e4 then). The 3 s run now takes
 1.0e4 steps (15 s; 2.0e4 steps and 24 s with the C¹ rail interpolation used before).
@@ -21,7 +21,7 @@ wheel and the rails' deflections on their pads (channels of the contact elements
 import numpy as np
 
 from models.wheelset_on_track import MU, R0, V, add_wheelset, demo_track
-from wheelrail import contact
+from wheelrail import contact_channels
 from wheelrail.track import TrackFlexibility
 
 RAIL_MASS = 50.0          # per rail body [kg] (assumed)
@@ -60,6 +60,6 @@ def build_model(t_end=SIMULATION["t_end"]):
                       damping=(0.0, pads.c_lateral, pads.c_vertical, RAIL_ROLL[1], 0.0, 0.0))
         # the contact element's track marker sits on the track centre line (wheelrail.contact)
         tops[side] = rail.add_marker("centre", position=-under)
-    contact.add_rigid_contact(m, "contact", tops, c, table, mu=MU, irregularities=irr,
-                              track_frame=motion)
+    contact_channels.add_rigid_contact(m, "contact", tops, c, table, mu=MU,
+                                       irregularities=irr, track_frame=motion)
     return m

@@ -7,9 +7,9 @@ measured wavelength of its lateral motion is compared with Klingel's formula
 L = 2π √(r0 e0 / λe) for the equivalent conicity λe at the measured amplitude, by EN 15302
 (Annex B) and by the harmonic describing function (wheelrail/conicity.py; GEARBODIES D4.2 §5.2 for
 the profile pair), with the elastic Hertz contact and with the rigid (constraint) contact
-(``contact.add_rigid_contact``). The wheelset's roll moves the contact points laterally by
-φ̇ r0, which lengthens the wavelength by about √(1 + λe r0/e0) for a cone (tests/wheelrail/
-test_contact_element.py); that factor is reported too.
+(``contact_channels.add_rigid_contact``). The wheelset's roll moves the contact points
+laterally by φ̇ r0, which lengthens the wavelength by about √(1 + λe r0/e0) for a cone
+(tests/wheelrail/test_contact_element.py); that factor is reported too.
 
     python -m validation.klingel [--json] [--quick]
 """
@@ -22,7 +22,7 @@ import numpy as np
 
 import fmbs
 from fmbs import timefn
-from wheelrail import conicity, contact, geometry, profiles
+from wheelrail import conicity, contact, contact_channels, geometry, profiles
 
 R0, E0 = 0.46, 0.75
 
@@ -36,8 +36,8 @@ def wheelset(params, V, y0, *, rigid=False, roll0=0.0, z0=0.0):
     """A wheelset (1500 kg, 100 kN load, spin cyclic) on a weak lateral/yaw suspension to a
     frame driven at V, with the contact element of ``params``, started at lateral y0 (and
     roll ``roll0``). ``rigid=True``: ``params`` is {"left": p, "right": p} of a rigid
-    (constraint) contact (``contact.add_rigid_contact``), and the wheelset starts at height
-    ``z0`` (both wheels on the rails at the table's z0, φ0) instead of 0.1 mm into them."""
+    (constraint) contact (``contact_channels.add_rigid_contact``), and the wheelset starts at
+    height ``z0`` (both wheels on the rails at the table's z0, φ0) instead of 0.1 mm into them."""
     m = fmbs.Model("wheelset", gravity=(0, 0, -9.81))
     frame = m.add_body("frame", mass=1000.0, inertia=(100, 100, 100), position=(0, 0, R0),
                        velocity=(V, 0, 0))
@@ -54,9 +54,9 @@ def wheelset(params, V, y0, *, rigid=False, roll0=0.0, z0=0.0):
     m.add_force("load", c, force=(0, 0, -100e3))
     track = m.ground.add_marker("track", position=(0, 0, R0))
     if rigid:
-        contact.add_rigid_contact(m, "contact", track, c, params=params)
+        contact_channels.add_rigid_contact(m, "contact", track, c, params=params)
     else:
-        m.add_user_force("contact", track, c, contact.wheelset_contact, params=params)
+        contact_channels.add_contact(m, "contact", track, c, params)
     return m.finalize(keep=("wheelset",))
 
 

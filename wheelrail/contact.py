@@ -599,45 +599,6 @@ def wheel_gap(t, x, params, out):
                   - _gap(t - GAP_STEP_T, x, params, side)) / (2.0 * GAP_STEP_T)
 
 
-def add_rigid_contact(model, name, track_marker, wheelset_marker, table=None, *, params=None,
-                      **kwargs):
-    """Rigid (constraint) normal contact of a wheelset: per wheel a unilateral fmbs user
-    constraint ``{name}_{side}_normal`` on ``wheel_gap`` (the normal force is its multiplier;
-    the wheel lifts when that falls to zero and lands with a plastic impact,
-    fmbs/switching.py) and a creep force element ``{name}_{side}`` (``normal="constraint"``)
-    fed by the multiplier; ``track_marker`` may be {"left": m, "right": m} (a rail body under
-    each wheel, flexible track). The parameters come from a ``ContactTable`` (``pack_table`` with
-    ``kwargs``, e.g. ``mu``; no damping) or ready-made ``params={"left": p, "right": p}``
-    (``pack(..., wheels=side, normal="constraint")``). The force elements record the output
-    channels of wheelrail/contact_channels.py. Returns the force element names."""
-    from .contact_channels import outputs
-
-    if (table is None) == (params is None):
-        raise ValueError(f"rigid contact '{name}': give either `table` or `params`.")
-    names = []
-    markers = (track_marker if isinstance(track_marker, dict)
-               else {"left": track_marker, "right": track_marker})
-    if set(markers) != {"left", "right"}:
-        raise ValueError(f"rigid contact '{name}': `track_marker` must be a marker or "
-                         f"{{'left': marker, 'right': marker}}, got keys {sorted(markers)}.")
-    for side in ("left", "right"):
-        track_marker = markers[side]
-        if table is not None:
-            p = pack_table(table, damping=0.0, wheels=side, normal="constraint", **kwargs)
-        else:
-            p = np.asarray(params[side], float)
-            if p[15] != NORMAL_MODES["constraint"] or p[12] != WHEELS[side]:
-                raise ValueError(f"rigid contact '{name}': params['{side}'] must be packed "
-                                 f"with wheels='{side}', normal='constraint'.")
-        cname = f"{name}_{side}_normal"
-        model.add_user_constraint(cname, track_marker, wheelset_marker, wheel_gap, p,
-                                  unilateral=True)
-        model.add_user_force(f"{name}_{side}", track_marker, wheelset_marker,
-                             wheelset_contact, p, joint=cname, outputs=outputs(p))
-        names.append(f"{name}_{side}")
-    return names
-
-
 def nadal_limit(delta, mu):
     """Nadal's limit Y/Q = (tan δ − μ) / (1 + μ tan δ) for flange climbing (Nadal 1908;
     Nadal's limit: 1.2 at δ = 70°, μ = 0.36)."""
@@ -653,52 +614,6 @@ def _element(system, element):
         raise ValueError(f"system '{system.name}' has no user force '{element}'.")
     e = fam.names.index(element)
     return fam, e, fam.params[e], int(fam.mi[e]), int(fam.mj[e])
-
-
-def wheel_outputs(system, results, element):
-    """Per-wheel contact quantities of the user-force ``element`` at every stored step,
-    evaluated after the run (an element added with ``contact_channels.add_contact`` or
-    ``add_rigid_contact`` records them as channels during the run).
-
-    Returns a dict of (n_steps, 2) arrays, wheel 0 left and 1 right (``OUTPUT_NAMES``, plus
-    "Y/Q" and "nadal"), and (n_steps,) arrays "lateral_displacement" [m] and
-    "angle_of_attack" [rad] of the wheelset relative to the track.
-    """
-    from fmbs.forces.user import user_coordinates
-
-    fam, e, p, mi, mj = _element(system, element)
-    n = len(results.t)
-    N_rigid = np.zeros(n)
-    if p[15] == NORMAL_MODES["constraint"]:  # the normal force is the constraint's −λ
-        row = fam.lam_rows[fam.lam_offsets[e]]
-        label = "{}.{}".format(*system.row_labels_full[row])
-        N_rigid = -results.lam[:, results.coordinate_names["lam"].index(label)]
-    out = {k: np.zeros((n, 2)) for k in OUTPUT_NAMES}
-    y = np.zeros(n)
-    yaw = np.zeros(n)
-    x = np.zeros(6)
-    xd = np.zeros(9)
-    w = np.zeros(6)
-    o = np.zeros((2, N_OUT))
-    for k in range(n):
-        system._kinematics(results.q[k], results.v[k])
-        user_coordinates(mi, mj, system.marker_body_force, system.n_bodies, system._mP,
-                         system._mA, system._mV, system._mW, system._R_f, system._w, system._wc,
-                         x, xd)
-        evaluate_at(results.t[k], x, xd, p, w, o, N_rigid[k])
-        for j, name in enumerate(OUTPUT_NAMES):
-            out[name][k] = o[:, j]
-        y[k] = x[1]
-        yaw[k] = x[5]
-    from .contact_channels import y_over_q
-
-    # flange side: lateral force towards the track centre counts positive
-    out["Y/Q"] = np.array([[y_over_q(Y, Q, side) for side, (Y, Q) in enumerate(zip(Ys, Qs))]
-                           for Ys, Qs in zip(out["Y"], out["Q"])]).reshape(n, 2)
-    out["nadal"] = nadal_limit(out["delta"], p[6])
-    out["lateral_displacement"] = y
-    out["angle_of_attack"] = yaw
-    return out
 
 
 #: Smallest transverse curvature sum used for Hertz [1/m]: conformal contacts (the S1002 flange

@@ -14,7 +14,16 @@ from numba import njit
 
 from fmbs.forces.user import UserOutputs
 
-from .contact import N_OUT, NORMAL_MODES, WHEELS, evaluate_at, nadal_limit, wheelset_contact
+from .contact import (
+    N_OUT,
+    NORMAL_MODES,
+    WHEELS,
+    evaluate_at,
+    nadal_limit,
+    pack_table,
+    wheel_gap,
+    wheelset_contact,
+)
 
 Y_OVER_Q, NADAL = N_OUT, N_OUT + 1  # derived per-wheel quantities after contact.OUTPUT_NAMES
 CONSTRAINT = NORMAL_MODES["constraint"]  # header p[15] of a rigid contact
@@ -108,3 +117,40 @@ def add_contact(model, name, track_marker, wheelset_marker, params):
     channels (module docstring); returns the force element."""
     return model.add_user_force(name, track_marker, wheelset_marker, wheelset_contact,
                                 params=params, outputs=outputs(params))
+
+
+def add_rigid_contact(model, name, track_marker, wheelset_marker, table=None, *, params=None,
+                      **kwargs):
+    """Rigid (constraint) normal contact of a wheelset: per wheel a unilateral fmbs user
+    constraint ``{name}_{side}_normal`` on ``wheel_gap`` (the normal force is its multiplier;
+    the wheel lifts when that falls to zero and lands with a plastic impact,
+    fmbs/switching.py) and a creep force element ``{name}_{side}`` (``normal="constraint"``)
+    fed by the multiplier; ``track_marker`` may be {"left": m, "right": m} (a rail body under
+    each wheel, flexible track). The parameters come from a ``ContactTable`` (``pack_table`` with
+    ``kwargs``, e.g. ``mu``; no damping) or ready-made ``params={"left": p, "right": p}``
+    (``pack(..., wheels=side, normal="constraint")``). The force elements record the output
+    channels of wheelrail/contact_channels.py. Returns the force element names."""
+    if (table is None) == (params is None):
+        raise ValueError(f"rigid contact '{name}': give either `table` or `params`.")
+    names = []
+    markers = (track_marker if isinstance(track_marker, dict)
+               else {"left": track_marker, "right": track_marker})
+    if set(markers) != {"left", "right"}:
+        raise ValueError(f"rigid contact '{name}': `track_marker` must be a marker or "
+                         f"{{'left': marker, 'right': marker}}, got keys {sorted(markers)}.")
+    for side in ("left", "right"):
+        track_marker = markers[side]
+        if table is not None:
+            p = pack_table(table, damping=0.0, wheels=side, normal="constraint", **kwargs)
+        else:
+            p = np.asarray(params[side], float)
+            if p[15] != NORMAL_MODES["constraint"] or p[12] != WHEELS[side]:
+                raise ValueError(f"rigid contact '{name}': params['{side}'] must be packed "
+                                 f"with wheels='{side}', normal='constraint'.")
+        cname = f"{name}_{side}_normal"
+        model.add_user_constraint(cname, track_marker, wheelset_marker, wheel_gap, p,
+                                  unilateral=True)
+        model.add_user_force(f"{name}_{side}", track_marker, wheelset_marker,
+                             wheelset_contact, p, joint=cname, outputs=outputs(p))
+        names.append(f"{name}_{side}")
+    return names

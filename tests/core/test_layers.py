@@ -67,10 +67,8 @@ LAYER = {
 }
 #: layers of the plan whose modules are not written yet
 PLANNED = {"fmbs.campaign", "fmbs.stress"}
-#: known cycles outside fmbs, each to be broken and then removed here: contact.py holds both the
-#: contact kernels that contact_channels evaluates and the builders (add_rigid_contact,
-#: wheel_outputs) that use contact_channels; the fix is to move the kernels to a module below both
-KNOWN_CYCLES = [{"wheelrail.contact", "wheelrail.contact_channels"}]
+#: known cycles, each to be broken and then removed here (none)
+KNOWN_CYCLES = []
 LAYER_NAMES = {8: "entry", 7: "campaign", 6: "analysis", 5: "run", 4: "on a System",
                3: "system", 2: "compiled", 1: "elements", 0: "base"}
 

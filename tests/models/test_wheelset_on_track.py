@@ -5,7 +5,6 @@ import pytest
 
 import fmbs
 from models import wheelset_on_track
-from wheelrail import contact
 
 
 def test_demo_runs_and_carries_the_axle_load():
@@ -13,9 +12,8 @@ def test_demo_runs_and_carries_the_axle_load():
     average (10 %; irregularities make the loads vary)."""
     system = wheelset_on_track.build_model(t_end=0.5).finalize()
     res = fmbs.simulate(system, 0.5, rtol=1e-5, atol=1e-7, dt_out=0.01)
-    out = contact.wheel_outputs(system, res, "contact")
-    Q = out["Q"].sum(axis=1)
-    assert np.all(np.isfinite(Q)) and np.all(np.isfinite(out["Y/Q"]))
+    Q = res.channel("force/contact/wheel_load").sum(axis=1)
+    assert np.all(np.isfinite(Q)) and np.all(np.isfinite(res.channel("force/contact/y_over_q")))
     assert abs(Q[10:].mean() / wheelset_on_track.AXLE_LOAD - 1) < 0.1
 
 
@@ -31,7 +29,7 @@ def test_flexible_track_demo_with_rigid_contact():
     assert [d["state"] for d in res.info["switches"]] == ["closed", "closed"]
     Q = np.zeros((res.t.size, 2))
     for k, side in enumerate(("left", "right")):
-        Q[:, k] = contact.wheel_outputs(system, res, f"contact_{side}")["Q"][:, k]
+        Q[:, k] = res.channel(f"force/contact_{side}/wheel_load")[:, 0]
     assert np.all(np.isfinite(Q))
     assert abs(Q[20:].sum(axis=1).mean() / wheelset_on_track.AXLE_LOAD - 1) < 0.1
     sink = -res.channel("force/pad_left/displacement")[20:, 2]

@@ -3,8 +3,9 @@
 
 References: a cone wheelset (cone angle λ = 0.05, knife-edge rails at ±e0) at rest under the
 weight W = m g + 100 kN: each wheel carries Q = W / 2, and the normal force, tilted by λ,
-gives Y/Q = tan λ towards the track centre on both wheels (statics); running, the channels
-equal the element's own evaluation after the run (``contact.wheel_outputs``) to rounding."""
+gives Y/Q = tan λ towards the track centre on both wheels (statics); rolling centred, the
+contact geometry of the cone (contact points at ±e0, radius r0, angle λ, spin creepage
+sin λ / r0)."""
 
 import numpy as np
 import pytest
@@ -12,7 +13,7 @@ import pytest
 import fmbs
 from fmbs import timefn
 from wheelrail import contact
-from wheelrail.contact_channels import add_contact
+from wheelrail.contact_channels import add_contact, add_rigid_contact
 
 R0, E0, LAM = 0.46, 0.75, 0.05
 W = 1500.0 * 9.81 + 100e3
@@ -49,7 +50,7 @@ def elastic(m, track, c):
 
 
 def rigid(m, track, c):
-    contact.add_rigid_contact(m, "contact", track, c, params={
+    add_rigid_contact(m, "contact", track, c, params={
         side: cone(damping=0.0, wheels=side, normal="constraint") for side in ("left", "right")})
 
 
@@ -83,19 +84,32 @@ def test_rigid_contact_channels_per_wheel_element():
 
 @pytest.mark.parametrize("add, name, z0", [(elastic, "contact", -1e-4), (rigid, "contact_left",
                                                                          0.0)])
-def test_channels_equal_the_evaluation_after_the_run(add, name, z0):
-    """Running at 10 m/s from y0 = 2 mm: the recorded channels are the element's outputs at
-    the recorded states (``wheel_outputs``, the same kernel evaluated after the run)."""
-    s = wheelset(add, 10.0, 0.002, z0)
-    res = fmbs.simulate(s, 0.3, rtol=1e-6, atol=1e-8, dt_out=0.05)
-    after = contact.wheel_outputs(s, res, name)
-    wheels = [0, 1] if name == "contact" else [0]
-    pairs = {"wheel_load": "Q", "lateral_force": "Y", "y_over_q": "Y/Q", "normal_force": "N",
-             "nadal_limit": "nadal", "lateral_creep_force": "Fy", "spin_creepage": "phi",
-             "contact_angle": "delta", "penetration": "penetration"}
-    for channel, key in pairs.items():
-        np.testing.assert_allclose(res.channel(f"force/{name}/{channel}"),
-                                   after[key][:, wheels], rtol=1e-12, atol=1e-9)
-    np.testing.assert_allclose(res.channel(f"force/{name}/lateral_displacement"),
-                               after["lateral_displacement"], rtol=1e-12, atol=1e-15)
-    assert np.all(res.channel(f"force/{name}/wheel_load")[1:] > 0.3 * W / 2)  # after the start
+def test_rolling_centred_the_channels_are_the_cone_geometry(add, name, z0):
+    """Rolling centred at 10 m/s (y = 0 stays 0 by symmetry), from the static equilibrium:
+    each recorded wheel has its contact on the rail at e = ±e0, the rolling radius r0, the
+    contact angle ±λ and the spin creepage ∓sin λ / r0 (the spin V/r0 about the axle
+    projected on the tilted contact normal, over V), no longitudinal or lateral creepage; the
+    spin's lateral creep force F_t (in the contact plane, tilted by λ) and the normal force
+    make the wheel load, |Q − N cos λ| = |F_t| sin λ. The geometry to 1e-9, the forces to
+    1e-6 of the wheel load."""
+    s = wheelset(add, 10.0, 0.0, z0)
+    eq = fmbs.static_equilibrium(s)
+    res = fmbs.simulate(s, 0.05, q0=eq.q, rtol=1e-8, atol=1e-10, dt_out=0.01)
+    wheels = res.channels[f"force/{name}/wheel_load"][0].components
+    side = np.array([1.0 if w == "left" else -1.0 for w in wheels])
+
+    def ch(suffix):
+        return res.channel(f"force/{name}/{suffix}")
+
+    np.testing.assert_allclose(ch("lateral_displacement"), 0.0, atol=1e-9)
+    np.testing.assert_allclose(ch("contact_position"), side * E0 * np.ones_like(ch("wheel_load")),
+                               rtol=1e-9)
+    np.testing.assert_allclose(ch("rolling_radius"), R0, rtol=1e-9)
+    np.testing.assert_allclose(np.abs(ch("contact_angle")), LAM, rtol=1e-9)
+    np.testing.assert_allclose(np.abs(ch("wheel_load") - ch("normal_force") * np.cos(LAM)),
+                               np.abs(ch("lateral_creep_force")) * np.sin(LAM), rtol=0,
+                               atol=1e-6 * W / 2)
+    np.testing.assert_allclose(np.abs(ch("spin_creepage")), np.sin(LAM) / R0, rtol=1e-6)
+    # creepages of 3e-9 measured: the integration error of the symmetric motion (rtol 1e-8)
+    np.testing.assert_allclose(ch("longitudinal_creepage"), 0.0, atol=1e-8)
+    np.testing.assert_allclose(ch("lateral_creepage"), 0.0, atol=1e-8)

@@ -6,6 +6,7 @@ import pytest
 import fmbs
 from validation import klingel
 from wheelrail import contact
+from wheelrail.contact_channels import add_rigid_contact
 
 R0, E0 = 0.46, 0.75  # nominal rolling radius, half the contact-point distance [m]
 
@@ -77,18 +78,18 @@ def test_wheel_lift_gives_zero_force_not_nan():
                      np.zeros(3), np.zeros(3), E=2.1e11, nu=0.28, mu=0.4, damping=0.0)
 
 
-def test_nadal_limit_and_wheel_outputs():
+def test_nadal_limit_and_wheel_load_channels():
     """Nadal: 1.2 at δ = 70°, μ = 0.36 (Nadal's formula, to 3 digits); the per-wheel
-    outputs of a run carry the static load on both wheels."""
+    channels of a run carry the static load on both wheels."""
     assert contact.nadal_limit(np.radians(70.0), 0.36) == pytest.approx(1.2, abs=5e-3)
     params = cone_params(0.05, "fastsim")
     s = wheelset_model(params, 10.0, 0.002)
     res = fmbs.simulate(s, 0.5, rtol=1e-6, atol=1e-8, dt_out=0.1)
-    out = contact.wheel_outputs(s, res, "contact")
     Q = (1500.0 * 9.81 + 100e3) / 2
-    assert np.all(np.abs(out["Q"][1:].sum(axis=1) / (2 * Q) - 1) < 0.05)
-    assert np.all(np.isfinite(out["Y/Q"])) and out["lateral_displacement"][0] == \
-        pytest.approx(0.002, abs=1e-4)
+    load = res.channel("force/contact/wheel_load")
+    assert np.all(np.abs(load[1:].sum(axis=1) / (2 * Q) - 1) < 0.05)
+    assert np.all(np.isfinite(res.channel("force/contact/y_over_q")))
+    assert res.channel("force/contact/lateral_displacement")[0] == pytest.approx(0.002, abs=1e-4)
 
 
 def test_rail_irregularities_move_the_contact():
@@ -241,8 +242,8 @@ def rigid_cone_params(lam, creep="linear", mu=0.4):
 
 
 def test_rigid_contact_runs_at_the_kinematic_wavelength_of_the_elastic_one():
-    """Normal contact as a constraint (``contact.add_rigid_contact``): the cone wheelset at
-    10 m/s, started on both rails at y0 = 3 mm, runs at the corrected Klingel wavelength
+    """Normal contact as a constraint (``contact_channels.add_rigid_contact``): the cone
+    wheelset at 10 m/s, started on both rails at y0 = 3 mm, runs at the corrected Klingel wavelength
     (0.5 %; measured +0.12 %, the same as the elastic contact to 2e-5) with both wheels in
     contact throughout, and needs fewer steps than the stiff elastic contact."""
     lam, V, y0 = 0.05, 10.0, 0.003
@@ -256,8 +257,8 @@ def test_rigid_contact_runs_at_the_kinematic_wavelength_of_the_elastic_one():
     re = fmbs.simulate(se, 4.0, rtol=1e-6, atol=1e-8, dt_out=0.002)
     assert L == pytest.approx(kinematic_wavelength(se, re, V)[0], rel=1e-3)
     assert res.info["stats"]["n_steps"] < re.info["stats"]["n_steps"]
-    left = contact.wheel_outputs(s, res, "contact_left")
-    assert np.all(left["N"][:, 0] > 0) and np.all(np.isfinite(left["Fy"]))
+    assert np.all(res.channel("force/contact_left/normal_force")[:, 0] > 0)
+    assert np.all(np.isfinite(res.channel("force/contact_left/lateral_creep_force")))
 
 
 def test_rigid_contact_static_load_and_wheel_lift():
@@ -277,7 +278,7 @@ def test_rigid_contact_static_load_and_wheel_lift():
     m.add_bushing("guide", m.ground.add_marker("g", position=(0, 0, R0)), c,
                   stiffness=(1e9, 1e9, 0, 0, 0, 1e9), damping=(1e5, 1e5, 0, 0, 0, 1e5))
     m.add_force("load", c, force=(0, 0, -100e3), torque=(timefn.ramp(2e5), 0, 0))
-    contact.add_rigid_contact(m, "contact", m.ground.add_marker("track", position=(0, 0, R0)),
+    add_rigid_contact(m, "contact", m.ground.add_marker("track", position=(0, 0, R0)),
                               c, params=rigid_cone_params(lam, mu=0.0))
     s = m.finalize()
     W = 1500.0 * 9.81 + 100e3
@@ -296,10 +297,10 @@ def test_rigid_contact_needs_one_wheel_per_element():
     m = fmbs.Model("m", gravity=(0, 0, -9.81))
     ws = m.add_body("ws", mass=1.0, inertia=(1, 1, 1))
     with pytest.raises(ValueError, match="`track_marker` must be a marker or"):
-        contact.add_rigid_contact(m, "c", {"left": m.ground.add_marker("t1")}, ws.add_marker("k"),
+        add_rigid_contact(m, "c", {"left": m.ground.add_marker("t1")}, ws.add_marker("k"),
                                   params=rigid_cone_params(0.05))
     with pytest.raises(ValueError, match="wheels='left', normal='constraint'"):
-        contact.add_rigid_contact(m, "c", m.ground.add_marker("t"), ws.add_marker("c"),
+        add_rigid_contact(m, "c", m.ground.add_marker("t"), ws.add_marker("c"),
                                   params={"left": cone_params(0.05), "right": cone_params(0.05)})
 
 

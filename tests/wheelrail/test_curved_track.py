@@ -14,8 +14,18 @@ from tests.wheelrail.test_contact_element import (
     wheelset_model,
 )
 from wheelrail import contact
+from wheelrail.contact_channels import add_contact
 from wheelrail.track import Curve, Straight, Track, Transition
 from wheelrail.track_frame import add_track_frame, frame_motion
+
+
+def recorded(res, element="contact"):
+    """The channels the contact element recorded during the run, by suffix (wheel_load,
+    lateral_force, ...: wheelrail/contact_channels.py)."""
+    prefix = f"force/{element}/"
+    return {name[len(prefix):]: res.channel(name) for name in res.names()
+            if name.startswith(prefix)}
+
 
 LAM = 0.05
 MASS = 1500.0
@@ -49,8 +59,7 @@ def track_model(track, V, t_end, *, y0=0.0, creep="linear", stiffness=(1e7, 1e4,
                   damping=damping, preload=(0, 0, LOAD, 0, 0, 0) if normal_load else None)
     if not normal_load:
         m.add_force("load", c, force=(0, 0, -LOAD))
-    m.add_user_force("contact", frame.marker("contact"), c, contact.wheelset_contact,
-                     params=cone_table(LAM, creep, motion))
+    add_contact(m, "contact", frame.marker("contact"), c, cone_table(LAM, creep, motion))
     return m.finalize(keep=("wheelset",))
 
 
@@ -135,7 +144,7 @@ def test_steady_curving_lateral_force_balance(creep):
     deficiency (a_q = V²/R cos phi + g sin phi = 0.244 m/s²). After 6 s the wheelset runs
     steadily in the track frame, so the lateral forces on it in track axes balance its
     centripetal acceleration: sum of wheel Y (creep and normal-force components,
-    `contact.wheel_outputs`) + suspension − m g sin phi = m V²/R cos phi. Measured residual
+    recorded channels) + suspension − m g sin phi = m V²/R cos phi. Measured residual
     3e-4 of m V²/R; asserted 1 %. The rails push inwards (ΣY > 0) and the wheelset sits on the
     outer side (y < 0), near its pure-rolling offset."""
     V, radius, cant = 30.0, 1000.0, 0.1
@@ -144,12 +153,12 @@ def test_steady_curving_lateral_force_balance(creep):
     s = track_model(track, V, t_end + 0.5, creep=creep, stiffness=SUSPENSION_K,
                     damping=SUSPENSION_C, normal_load=True)
     res = fmbs.simulate(s, t_end, rtol=1e-6, atol=1e-8, dt_out=0.01)
-    out = contact.wheel_outputs(s, res, "contact")
+    out = recorded(res)
     assert all(np.all(np.isfinite(v)) for v in out.values())
     y = out["lateral_displacement"]
     y_dot = np.gradient(y, res.t)
     phi = float(track(0.0).phi[0])
-    sum_Y = out["Y"][-1].sum()
+    sum_Y = out["lateral_force"][-1].sum()
     F_suspension = -SUSPENSION_K[1] * y[-1] - SUSPENSION_C[1] * y_dot[-1]
     F_gravity = -MASS * 9.81 * np.sin(phi)
     m_a = MASS * V**2 / radius * np.cos(phi)
@@ -174,7 +183,7 @@ def test_pure_rolling_offset_in_a_curve():
     s = track_model(track, V, t_end + 0.5, stiffness=SUSPENSION_K, damping=SUSPENSION_C,
                     normal_load=True)
     res = fmbs.simulate(s, t_end, rtol=1e-6, atol=1e-8, dt_out=0.05)
-    y = contact.wheel_outputs(s, res, "contact")["lateral_displacement"]
+    y = res.channel("force/contact/lateral_displacement")
     assert y[-1] == pytest.approx(-R0 * E0 / (LAM * radius), rel=0.01)
     assert np.ptp(y[-40:]) < 1e-6
 
@@ -203,7 +212,7 @@ def test_clothoid_into_canted_curve():
     b = s.body_names.index("track_frame")
     R = np.array([rotation_matrix(q) for q in res.q[:, 7 * b + 3:7 * b + 7]])
     assert np.abs(R - tp.R_WT).max() < 1e-6
-    out = contact.wheel_outputs(s, res, "contact")
+    out = recorded(res)
     assert all(np.all(np.isfinite(v)) for v in out.values())
     y = out["lateral_displacement"]
     assert np.all(np.abs(y) < 0.012)
@@ -230,8 +239,8 @@ def s1002_model(table, track, V, t_end):
     c = ws.add_marker("c")
     m.add_bushing("suspension", frame.marker("contact"), c, stiffness=SUSPENSION_K,
                   damping=SUSPENSION_C, preload=(0, 0, LOAD, 0, 0, 0))
-    m.add_user_force("contact", frame.marker("contact"), c, contact.wheelset_contact,
-                     params=contact.pack_table(table, mu=0.4, damping=1e5, track_frame=motion))
+    add_contact(m, "contact", frame.marker("contact"), c,
+                contact.pack_table(table, mu=0.4, damping=1e5, track_frame=motion))
     return m.finalize(keep=("wheelset",))
 
 
@@ -247,19 +256,19 @@ def test_s1002_steady_curving(s1002_table, V, radius, cant):
     track = Track([Curve(300.0, radius, cant=cant)])
     s = s1002_model(s1002_table, track, V, 6.5)
     res = fmbs.simulate(s, 6.0, rtol=1e-6, atol=1e-8, dt_out=0.01)
-    out = contact.wheel_outputs(s, res, "contact")
+    out = recorded(res)
     assert all(np.all(np.isfinite(v)) for v in out.values())
     y = out["lateral_displacement"]
     y_dot = np.gradient(y, res.t)
     phi = float(track(0.0).phi[0])
-    F = (out["Y"][-1].sum() - SUSPENSION_K[1] * y[-1] - SUSPENSION_C[1] * y_dot[-1]
+    F = (out["lateral_force"][-1].sum() - SUSPENSION_K[1] * y[-1] - SUSPENSION_C[1] * y_dot[-1]
          - MASS * 9.81 * np.sin(phi))
     m_a = MASS * V**2 / radius * np.cos(phi)
     assert abs(F - m_a) < 0.01 * m_a
     assert y[-1] < 0
     if cant == 0.0:
-        y_L, y_R = y[-1] + out["e"][-1]
-        r_L, r_R = out["r"][-1]
+        y_L, y_R = y[-1] + out["contact_position"][-1]
+        r_L, r_R = out["rolling_radius"][-1]
         pure = 1 - (1 - y_L / radius) / (1 - y_R / radius)
         assert 1 - r_L / r_R == pytest.approx(pure, rel=0.03)
-        assert np.abs(out["nu_x"][-1]).max() < 5e-5
+        assert np.abs(out["longitudinal_creepage"][-1]).max() < 5e-5
