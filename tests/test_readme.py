@@ -13,8 +13,8 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), re.S)
 
 
-def test_the_tour_has_its_four_snippets():
-    assert len(BLOCKS) == 4
+def test_the_tour_has_its_five_snippets():
+    assert len(BLOCKS) == 5
 
 
 @pytest.mark.parametrize("k", range(len(BLOCKS)))
@@ -30,8 +30,12 @@ def test_readme_snippet_runs_as_shown(k, tmp_path, monkeypatch):
         assert (tmp_path / "pendulum.h5").is_file() and (tmp_path / "pendulum.png").is_file()
         assert np.all(np.isfinite(namespace["res"].channel("joint/pin/force")))
         assert namespace["eq"].force_residual < 1e-6
-    if k == 2:  # the wheelset carries its weight: Q_left + Q_right ≈ m g within 5 %
+    if k == 1:  # the slider: eigenvalues −c/(2m) ± i √(k/m − (c/2m)²), exact to round-off
+        lam = np.sort_complex(np.linalg.eigvals(namespace["lin"].A))
+        np.testing.assert_allclose(lam, [-1.0 - 1j * np.sqrt(399.0), -1.0 + 1j * np.sqrt(399.0)],
+                                   rtol=1e-10)
+    if k == 3:  # the wheelset carries its weight: Q_left + Q_right ≈ m g within 5 %
         Q = namespace["res"].channel("force/contact/wheel_load")[-1]
         assert Q.sum() == pytest.approx(1500.0 * 9.81, rel=0.05)
-    if k == 3:  # 100 cycles of 80 MPa amplitude: D = 100 (80/50)^5 / 1e6
+    if k == 4:  # 100 cycles of 80 MPa amplitude: D = 100 (80/50)^5 / 1e6
         assert float(printed) == pytest.approx(100 * (80 / 50) ** 5 / 1e6, rel=0.02)
