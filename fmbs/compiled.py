@@ -29,7 +29,7 @@ from .forces.bushing import _bushing_jit, relative_frame_coordinates
 from .forces.friction import DELTA_MAX, STATE, STRIBECK_ZONE, friction_capacity, microslip
 from .forces.spring_damper import _spring_damper_jit
 from .forces.user import _user_jit
-from .joints.primitives import evaluate_rows, marker_states
+from .joints.primitives import dense_rows, evaluate_rows, marker_states
 from .kernel_args import Layout, group_loader, pack
 from .rotations import quaternion_from_rotation_vector, quaternion_multiply, quaternion_rate_matrix
 from .timefn import _eval_table
@@ -54,8 +54,9 @@ LAYOUT = Layout([
     ("channels", [(name, "f8", 2) for name in FAMILIES]),
     ("scratch", [("r", "f8", 2), ("R", "f8", 3), ("vel", "f8", 2), ("w", "f8", 2),
                  ("wc", "f8", 2), ("mP", "f8", 2), ("mA", "f8", 3), ("mS", "f8", 2),
-                 ("mV", "f8", 2), ("mW", "f8", 2), ("phi", "f8", 1), ("G", "f8", 2),
-                 ("phit", "f8", 1), ("gamma", "f8", 1), ("fvals", "f8", 2), ("f", "f8", 2),
+                 ("mV", "f8", 2), ("mW", "f8", 2), ("phi", "f8", 1), ("G_blk", "f8", 3),
+                 ("G_body", "i8", 2), ("G_mod", "f8", 2), ("phit", "f8", 1),
+                 ("gamma", "f8", 1), ("fvals", "f8", 2), ("f", "f8", 2),
                  ("r0", "f8", 1), ("r1", "f8", 1), ("yy", "f8", 1)]),
     ("layout", [("offsets", "i8", 1)]),
     ("jacobian", [("colour_ptr", "i8", 1), ("colour_bodies", "i8", 1), ("rows_ptr", "i8", 1),
@@ -163,8 +164,8 @@ def _pack(s, n, layout, jac, st, harmonics=None):
              s.w_mask, s.spin_body, s.spin_axis, s.row_fun, st.constraint_params,
              s.constraint_addr)
     scratch = (s._r, s._R, s._vel, s._w, s._wc, s._mP, s._mA, s._mS, s._mV, s._mW, s._phi,
-               s._G, s._phit, s._gamma, s._fvals, s._f, np.zeros(n), np.zeros(n),
-               np.zeros(n))
+               s._G_blk, s._G_body, s._G_mod, s._phit, s._gamma, s._fvals, s._f, np.zeros(n),
+               np.zeros(n), np.zeros(n))
     flex = (s.flex_dims(), s.flex_body, s.flex_qoff, s.flex_order, s.flex_inv_ptr, s.flex_inv,
             s.flex_kg_ptr, s.flex_kg, s.flex_omega2, s.flex_damping, s.fm_marker, s.fm_body,
             s.fm_Phit, s.fm_Phir, s.marker_flex, s.marker_body_force, s._ms, s._mRe, s._Jl,
@@ -222,7 +223,7 @@ def _evaluate(t, q, v, lam_full, h, flex):
     kernels are never compiled for a rigid system."""
     (mass, J, gravity, mb, ms0, mR0, kind, mi, mj, ai, bj, drv, keep, tb, tc, tfp, th, w_mask,
      spin_body, spin_axis, row_fun, uparams, constraint_addr) = _group(h, G_MODEL)
-    (r, R, vel, w, wc, P, A, S, V, W, phi, G, phit, gamma, fvals, f, _, _,
+    (r, R, vel, w, wc, P, A, S, V, W, phi, G_blk, G_body, G_mod, phit, gamma, fvals, f, _, _,
      _) = _group(h, G_SCRATCH)
     (dims, fb_body, fb_qoff, fb_order, fb_inv_ptr, inv_flat, fb_kg_ptr, kg_flat, omega2, tzo,
      fm_marker, fm_body, Phit, Phir, marker_flex, mb_f, ms, mR, Jl, r_f, R_f, fq, rates,
@@ -241,11 +242,11 @@ def _evaluate(t, q, v, lam_full, h, flex):
     flexk.pseudo_bodies(nb, fm_marker, fm_body, fb_body, r, R, P, r_f, R_f)
     if fvals.shape[0] > 0:
         _eval_table(tb, tc, tfp, th, t, fvals)
-    evaluate_rows(kind, mi, mj, ai, bj, drv, mb, P, A, S, V, W, R, w_mask, fvals, phi, G, phit,
-                  gamma, t, constraint_addr, row_fun, uparams)
+    evaluate_rows(kind, mi, mj, ai, bj, drv, mb, P, A, S, V, W, R, w_mask, fvals, phi, G_blk,
+                  G_body, G_mod, phit, gamma, t, constraint_addr, row_fun, uparams)
     if flex is not None and fm_marker.size > 0:
         flexk.constraint_columns(kind.size, mi, mj, marker_flex, mb, fm_body, fb_qoff, Phit,
-                                 Phir, Jl, R, S, W, w, rates, nv_rigid, G, gamma)
+                                 Phir, Jl, R, S, W, w, rates, G_blk, G_body, G_mod, gamma)
     f[:, :] = 0.0
     inertial_forces(mass, J, gravity, w, wc, f)
     _spring_damper_jit(*_group(h, G_SPRING)[:], mb_f, P, V, r_f, R_f, f, ch_s)
@@ -337,7 +338,7 @@ def residual_jit(t, y, yp, args, out):
     keep = model.keep_rows
     w_mask, spin_body, spin_axis = model.w_mask, model.spin_body, model.spin_axis
     scratch = _group(h, G_SCRATCH)
-    phi, G, phit, gamma = scratch.phi, scratch.G, scratch.phit, scratch.gamma
+    phi, phit, gamma = scratch.phi, scratch.phit, scratch.gamma
     layout = _group(h, G_LAYOUT).offsets
     flex = _group(h, G_FLEX)
     dims = flex.dims
@@ -356,8 +357,9 @@ def residual_jit(t, y, yp, args, out):
     evaluate_system(t, q, v, lam_full, args)
     a = y[o_a:o_a + nv] if with_acc == 1 else yp[nq:nq + nv]
     _assemble(ggl == 1, q, v, a, lam, y[o_mu:o_mue], y[o_mue:n], yp[:nq], yp[nq:nq + nv],
-              with_acc == 1, keep, phi, G, phit, gamma, fgen, mass, J, w_mask, spin_body,
-              spin_axis, out, o_v, o_a, o_lam, o_mu, o_mue)
+              with_acc == 1, keep, phi, scratch.G_blk, scratch.G_body, scratch.G_mod, phit,
+              gamma, fgen, mass, J, w_mask, spin_body, spin_axis, out, o_v, o_a, o_lam, o_mu,
+              o_mue)
     if dims[2] > 0:
         _inertia_at(_group(h, G_VARIANT).addr[1])(q, a, out, o_a if with_acc == 1 else o_v, h)
 
@@ -374,7 +376,7 @@ def jacobian_jit(t, y, yp, cj, args, Jout):
     flex = _group(h, G_FLEX)
     mass = model.mass
     keep = model.keep_rows
-    G_full = scratch.G
+    G_blk, G_body, G_mod = scratch.G_blk, scratch.G_body, scratch.G_mod
     r0 = scratch.r0
     r1 = scratch.r1
     yy = scratch.yy
@@ -444,8 +446,16 @@ def jacobian_jit(t, y, yp, cj, args, Jout):
     residual_jit(t, y, yp, args, r1)
     for rr in range(m):
         row = keep[rr]
-        for c2 in range(nv):
-            g = G_full[row, c2]
+        for c3 in range(12 + nf):
+            if c3 < 12:
+                b = G_body[row, c3 // 6]
+                if b < 0:
+                    continue
+                c2 = 6 * b + c3 % 6
+                g = G_blk[row, c3 // 6, c3 % 6]
+            else:
+                c2 = nv_rigid + c3 - 12
+                g = G_mod[row, c3 - 12]
             if g != 0.0:
                 Jout[dyn + c2, o_lam + rr] = g
                 if ggl == 0:
@@ -468,23 +478,26 @@ def jacobian_jit(t, y, yp, cj, args, Jout):
                 Jout[row, col] = (r1[row] - r0[row]) / h
         residual_jit(t, y, yp, args, r1)
     if ggl == 1:
+        L = np.empty((nb, 4, 3))
         for b in range(nb):
-            Lb = quaternion_rate_matrix(y[7 * b + 3:7 * b + 7])
-            for rr in range(m):
-                row = keep[rr]
+            L[b] = quaternion_rate_matrix(y[7 * b + 3:7 * b + 7])
+            for k in range(4):
+                Jout[7 * b + 3 + k, o_mue + b] = -y[7 * b + 3 + k]
+        for rr in range(m):  # the row's bodies only: the other entries are zero
+            row = keep[rr]
+            for side in range(2):
+                b = G_body[row, side]
+                if b < 0:
+                    continue
                 for k in range(3):
-                    Jout[7 * b + k, o_mu + rr] = G_full[row, 6 * b + k]
+                    Jout[7 * b + k, o_mu + rr] = G_blk[row, side, k]
                 for k in range(4):
                     acc = 0.0
                     for c2 in range(3):
-                        acc += Lb[k, c2] * G_full[row, 6 * b + 3 + c2]
+                        acc += L[b, k, c2] * G_blk[row, side, 3 + c2]
                     Jout[7 * b + 3 + k, o_mu + rr] = 0.5 * acc
-            for k in range(4):
-                Jout[7 * b + 3 + k, o_mue + b] = -y[7 * b + 3 + k]
-        for rr in range(m):  # modal coordinates: η' = η̇ − (Gᵀμ)_η
-            row = keep[rr]
-            for k in range(nf):
-                Jout[nq_rigid + k, o_mu + rr] = G_full[row, nv_rigid + k]
+            for k in range(nf):  # modal coordinates: η' = η̇ − (Gᵀμ)_η
+                Jout[nq_rigid + k, o_mu + rr] = G_mod[row, k]
 
 
 @njit(cache=True)
@@ -512,7 +525,8 @@ def project_jit(t, y, yp, args):
     mass = model.mass
     keep = model.keep_rows
     w_mask, spin_body, spin_axis = model.w_mask, model.spin_body, model.spin_axis
-    phi_full, G_full, phit_full = scratch.phi, scratch.G, scratch.phit
+    phi_full, phit_full = scratch.phi, scratch.phit
+    G_blk, G_body, G_mod = scratch.G_blk, scratch.G_body, scratch.G_mod
     inv_m = jac.inv_m
     tol = jac.project_tol[0]
     dims = flex.dims
@@ -534,11 +548,11 @@ def project_jit(t, y, yp, args):
             phi = phi_full[keep]
             if np.abs(phi).max() <= tol:
                 break
-            G = G_full[keep]
+            G = dense_rows(G_blk, G_body, G_mod, keep, nv)
             dx = -(G.T @ np.linalg.solve(G @ G.T, phi))
             apply_increment_jit(q, dx, nb, nq_rigid, nv_rigid)
         evaluate_system(t, q, v, lam_full, args)
-        G = G_full[keep]
+        G = dense_rows(G_blk, G_body, G_mod, keep, nv)
         res = G @ v + phit_full[keep]
         Gm = G * inv_m
         corr = inv_m * (G.T @ np.linalg.solve(Gm @ G.T, res))

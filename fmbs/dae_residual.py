@@ -4,16 +4,19 @@ of formulations.py), filled from the output of the kernels by compiled.residual_
 
 from numba import njit
 
+from .joints.primitives import row_add, row_dot
 from .rotations import quaternion_rate_matrix
 
 
 @njit(cache=True)
-def _assemble(ggl, q, v, a, lam, mu, mue, yp_q, yp_v, with_acc, keep, phi, G, phit, gamma,
-              f, mass, J, w_mask, spin_body, spin_axis, out, o_v, o_a, o_lam, o_mu, o_mue):
-    """Fill the residual of either form (see the module docstring) from the kernels' output."""
+def _assemble(ggl, q, v, a, lam, mu, mue, yp_q, yp_v, with_acc, keep, phi, G_blk, G_body,
+              G_mod, phit, gamma, f, mass, J, w_mask, spin_body, spin_axis, out, o_v, o_a,
+              o_lam, o_mu, o_mue):
+    """Fill the residual of either form (see the module docstring) from the kernels' output
+    (G as per-row blocks, joints/primitives.py: O(rows), not O(rows × nv))."""
     nb = mass.size
-    nv = G.shape[1]  # 6 per body, then the modal coordinates of flexible bodies
     nv_rigid = 6 * nb
+    nv = nv_rigid + G_mod.shape[1]  # 6 per body, then the modal coordinates of flexible bodies
     nq_rigid = 7 * nb + spin_body.size
     m = keep.size
     # dynamics: M a − f + Gᵀλ  (rows o_a if accelerations are unknowns, else o_v); the
@@ -33,8 +36,7 @@ def _assemble(ggl, q, v, a, lam, mu, mue, yp_q, yp_v, with_acc, keep, phi, G, ph
         row = keep[r]
         lr = lam[r]
         if lr != 0.0:
-            for c in range(nv):
-                out[o_dyn + c] += G[row, c] * lr
+            row_add(G_blk, G_body, G_mod, row, lr, out, o_dyn, o_dyn + nv_rigid)
     if with_acc:
         for c in range(nv):
             out[o_v + c] = yp_v[c] - a[c]
@@ -45,8 +47,7 @@ def _assemble(ggl, q, v, a, lam, mu, mue, yp_q, yp_v, with_acc, keep, phi, G, ph
             row = keep[r]
             mr = mu[r]
             if mr != 0.0:
-                for c in range(nv):
-                    vs[c] -= G[row, c] * mr
+                row_add(G_blk, G_body, G_mod, row, -mr, vs, 0, nv_rigid)
     for b in range(nb):
         for k in range(3):
             out[7 * b + k] = yp_q[7 * b + k] - vs[6 * b + k]
@@ -66,16 +67,11 @@ def _assemble(ggl, q, v, a, lam, mu, mue, yp_q, yp_v, with_acc, keep, phi, G, ph
     # constraints
     for r in range(m):
         row = keep[r]
-        acc = 0.0
         if ggl:
-            for c in range(nv):
-                acc += G[row, c] * v[c]
-            out[o_lam + r] = acc + phit[row]
+            out[o_lam + r] = row_dot(G_blk, G_body, G_mod, row, v) + phit[row]
             out[o_mu + r] = phi[row]
         else:
-            for c in range(nv):
-                acc += G[row, c] * a[c]
-            out[o_lam + r] = acc - gamma[row]
+            out[o_lam + r] = row_dot(G_blk, G_body, G_mod, row, a) - gamma[row]
     if ggl:
         for b in range(nb):
             e2 = 0.0

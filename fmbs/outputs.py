@@ -28,12 +28,13 @@ JOINT_COORDINATE_DESCRIPTIONS = {
 
 @njit(cache=True)
 def _body_joint_channels(q, com, r, R, vel, w_B, spin_body, spin_axis, marker_body, P, A, G,
-                         lam_full, j_start, j_stop, j_mi, j_mj, mass, J, gravity, body_out,
+                         G_body, lam_full, j_start, j_stop, j_mi, j_mj, mass, J, gravity, body_out,
                          joint_out, energy):
     """Body motion (frame origin position and velocity, world angular velocity, quaternion),
     joint reactions (force and torque on body J at marker j, marker i axes, from −G_Jᵀλ), raw
-    joint angle and distance, and the energy, from the scratch arrays of a System. (Tuple
-    algebra of vec3.py: array expressions would compile numba's broadcasting checks.)"""
+    joint angle and distance, and the energy, from the scratch arrays of a System (G as
+    per-row blocks ``G`` with bodies ``G_body``, joints/primitives.py). (Tuple algebra of
+    vec3.py: array expressions would compile numba's broadcasting checks.)"""
     nb = mass.size
     T = 0.0
     V = 0.0
@@ -70,13 +71,16 @@ def _body_joint_channels(q, com, r, R, vel, w_B, spin_body, spin_axis, marker_bo
             sign = -1.0
         f0 = f1 = f2 = t0 = t1 = t2 = 0.0
         for row in range(j_start[k], j_stop[k]):
+            side = 0 if G_body[row, 0] == bj else 1
+            if G_body[row, side] != bj:
+                continue  # the row does not touch body J: zero columns
             s = sign * lam_full[row]
-            f0 -= s * G[row, 6 * bj]
-            f1 -= s * G[row, 6 * bj + 1]
-            f2 -= s * G[row, 6 * bj + 2]
-            t0 -= s * G[row, 6 * bj + 3]
-            t1 -= s * G[row, 6 * bj + 4]
-            t2 -= s * G[row, 6 * bj + 5]
+            f0 -= s * G[row, side, 0]
+            f1 -= s * G[row, side, 1]
+            f2 -= s * G[row, side, 2]
+            t0 -= s * G[row, side, 3]
+            t1 -= s * G[row, side, 4]
+            t2 -= s * G[row, side, 5]
         F_W = (f0, f1, f2)
         T_W = sub(matvec(R, bj, (t0, t1, t2)), cross(sub(row3(P, mj), row3(r, bj)), F_W))
         F_M = matTvec(A, mi, F_W)
@@ -273,8 +277,9 @@ class OutputRecorder:
         lam_full = s._lam_full(lam, self.rows)
         s._evaluate(t, q, v, lam_full, self.state)
         _body_joint_channels(q, s.com, s._r, s._R, s._vel, s._w, s.spin_body, s.spin_axis,
-                             s.marker_body, s._mP, s._mA, s._G, lam_full, self._j_start,
-                             self._j_stop, self._j_mi, self._j_mj, s.mass, s.J, s.gravity,
+                             s.marker_body, s._mP, s._mA, s._G_blk, s._G_body, lam_full,
+                             self._j_start, self._j_stop, self._j_mi, self._j_mj, s.mass, s.J,
+                             s.gravity,
                              self._body_out, self._joint_out, self._energy)
         phi = s._phi[self.rows]
         parts = [self._body_out.ravel(), self._joint_out.ravel(), -lam_full[self._drv_rows],

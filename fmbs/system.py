@@ -46,7 +46,15 @@ from .flexible import kernels as flexk
 from .forces import FAMILIES
 from .forces.base import MarkerStates, TablePack
 from .joints.library import DRIVER_KINDS, JOINT_ROWS
-from .joints.primitives import ANGLE, DOT2, KIND_NAMES, USER, evaluate_rows, marker_states
+from .joints.primitives import (
+    ANGLE,
+    DOT2,
+    KIND_NAMES,
+    USER,
+    dense_rows,
+    evaluate_rows,
+    marker_states,
+)
 from .joints.user import c_callback
 from .rotations import rotation_matrix
 
@@ -138,7 +146,6 @@ class System:
         self._w = np.zeros((nb, 3))
         self._wc = np.zeros((nb, 3))
         self._phi = np.zeros(self.n_rows_full)
-        self._G = np.zeros((self.n_rows_full, self.nv))
         self._phit = np.zeros(self.n_rows_full)
         self._gamma = np.zeros(self.n_rows_full)
         self._fvals = np.zeros((len(drivers_fn.first_piece) - 1, 3))
@@ -205,7 +212,10 @@ class System:
         self._R_f = np.zeros((nb + nfm, 3, 3))
         self._f = np.zeros((nb + nfm, 6))
         self._fq = np.zeros(self.n_flex)
-        self._G = np.zeros((self.n_rows_full, self.nv))
+        # G per row: two 6-column body blocks, their bodies, the modal columns (primitives.py)
+        self._G_blk = np.zeros((self.n_rows_full, 2, 6))
+        self._G_body = np.full((self.n_rows_full, 2), -1, dtype=np.int64)
+        self._G_mod = np.zeros((self.n_rows_full, self.n_flex))
         self._qv = (np.zeros(self.nq), np.zeros(self.nv))
 
     # ---------------------------------------------------------------- compiled pieces, state
@@ -337,25 +347,26 @@ class System:
         self._time_functions(t, state)
         args = (self.row_kind, self.row_mi, self.row_mj, self.row_ai, self.row_bj,
                 self.row_drv, self.marker_body, self._mP, self._mA, self._mS, self._mV,
-                self._mW, self._R, self.w_mask, self._fvals, self._phi, self._G, self._phit,
-                self._gamma, float(t), self.constraint_addr,
-                self.row_fun, state.constraint_params)
+                self._mW, self._R, self.w_mask, self._fvals, self._phi, self._G_blk,
+                self._G_body, self._G_mod, self._phit, self._gamma, float(t),
+                self.constraint_addr, self.row_fun, state.constraint_params)
         evaluate_rows(*args)
         if self.fm_marker.size:
             flexk.constraint_columns(self.row_kind.size, self.row_mi, self.row_mj,
                                      self.marker_flex, self.marker_body, self.fm_body,
                                      self.flex_qoff, self.fm_Phit, self.fm_Phir, self._Jl,
                                      self._R, self._mS, self._mW, self._w, self._rates,
-                                     self.nv_rigid, self._G, self._gamma)
+                                     self._G_blk, self._G_body, self._G_mod, self._gamma)
 
     def constraint_terms(self, t, q, v, state=None):
-        """Φ, G, Φ_t, γ of the rows of ``state`` (default: the independent rows) at
-        (t, q, v); see joints/primitives.py."""
+        """Φ, G (dense, rows × nv, expanded from the per-row blocks), Φ_t, γ of the rows of
+        ``state`` (default: the independent rows) at (t, q, v); see joints/primitives.py."""
         state = self._state(state)
         self._kinematics(q, v)
         self._constraints_full(t, state)
-        k = state.rows
-        return self._phi[k], self._G[k], self._phit[k], self._gamma[k]
+        k = np.ascontiguousarray(state.rows, dtype=np.int64)
+        G = dense_rows(self._G_blk, self._G_body, self._G_mod, k, self.nv)
+        return self._phi[k], G, self._phit[k], self._gamma[k]
 
     def _lam_full(self, lam, rows=None):
         full = np.zeros(self.n_rows_full)

@@ -212,9 +212,10 @@ def pseudo_bodies(nb, fm_marker, fm_body, fb_body, r, R, P, r_f, R_f):
 
 @njit(cache=True)
 def constraint_columns(kind_size, mi, mj, marker_flex, marker_body, fm_body, fb_qoff, Phit,
-                       Phir, Jl, R, S, W, w_B, rates, nv_rigid, G, gamma):
-    """Modal columns of the constraint Jacobian, and the acceleration terms γ, for rows with
-    markers on flexible bodies.
+                       Phir, Jl, R, S, W, w_B, rates, G_blk, G_body, G_mod, gamma):
+    """Modal columns ``G_mod`` of the constraint Jacobian (its rigid blocks ``G_blk``, bodies
+    ``G_body``: joints/primitives.py), and the acceleration terms γ, for rows with markers on
+    flexible bodies.
 
     The rigid kernel gives the row's coefficients of body b, g_P (velocity) and g_ω (body
     angular velocity); the marker's own rotation coefficient is g_rot = R g_ω − S × g_P, so
@@ -230,11 +231,12 @@ def constraint_columns(kind_size, mi, mj, marker_flex, marker_body, fm_body, fb_
             if k < 0:
                 continue
             b = marker_body[m]
+            blk = 0 if G_body[row, 0] == b else 1
             fb = fm_body[k]
-            o = nv_rigid + fb_qoff[fb]
+            o = fb_qoff[fb]
             nm = fb_qoff[fb + 1] - fb_qoff[fb]
-            gP = G[row, 6 * b:6 * b + 3].copy()
-            gw = R[b] @ G[row, 6 * b + 3:6 * b + 6]
+            gP = G_blk[row, blk, :3].copy()
+            gw = R[b] @ G_blk[row, blk, 3:]
             s = S[m]
             grot = np.empty(3)
             grot[0] = gw[0] - (s[1] * gP[2] - s[2] * gP[1])
@@ -246,7 +248,7 @@ def constraint_columns(kind_size, mi, mj, marker_flex, marker_body, fm_body, fb_
                 acc = 0.0
                 for c in range(3):
                     acc += gPB[c] * Phit[k, c, j] + grB[c] * Phir[k, c, j]
-                G[row, o + j] += acc
+                G_mod[row, o + j] += acc
             om = R[b] @ w_B[b]
             Wm = W[m].copy()
             bias_p = (_cross(om, _cross(om, s)) - _cross(Wm, _cross(Wm, s))

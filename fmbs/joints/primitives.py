@@ -16,6 +16,12 @@ For each row the kernel returns Φ, the velocity Jacobian G (Φ̇ = G v + Φ_t w
 velocities: centre-of-mass velocity in world axes and body-fixed angular velocity), Φ_t, and
 γ with G v̇ = γ (the acceleration-level right-hand side, Haug eq. 6.3.1).
 
+A row touches at most two bodies, so G is stored per row as two blocks of 6 columns,
+``G_blk[row, s]`` (n_rows × 2 × 6), with their bodies ``G_body[row, s]`` (−1: ground or
+unused; a row whose two markers are on one body has it in block 0 only), plus the modal
+columns ``G_mod`` (n_rows × n_modal, 0 columns for a rigid system) that flexible/kernels.py
+adds; `dense_rows` expands them.
+
 One kernel evaluates all rows of a system; joint types (joints/library.py) only list rows.
 """
 
@@ -61,20 +67,71 @@ def marker_states(marker_body, marker_s, marker_R, r, R, vel, w_B, P, A, S, V, W
 
 
 @njit
-def _add_row(G, row, b, cv, cw_W, R, w_mask):
-    """Add the row's coefficients of body b: cv for its velocity, cw_W (world) for its angular
-    velocity, mapped to body axes; a rotor's spin (w_mask 0) moves no marker."""
+def _add_row(G_blk, row, side, b, cv, cw_W, R, w_mask):
+    """Add the row's coefficients of body b (block ``side``): cv for its velocity, cw_W
+    (world) for its angular velocity, mapped to body axes; a rotor's spin (w_mask 0) moves no
+    marker."""
     if b >= 0:
-        c = 6 * b
         cw_B = matTvec(R, b, cw_W)
         for k in range(3):
-            G[row, c + k] += cv[k]
-            G[row, c + 3 + k] += cw_B[k] * w_mask[b, k]
+            G_blk[row, side, k] += cv[k]
+            G_blk[row, side, 3 + k] += cw_B[k] * w_mask[b, k]
+
+
+@njit
+def row_dot(G_blk, G_body, G_mod, row, x):
+    """(G x)[row] for x (nv,), summed in the column order of the dense G (bodies by index,
+    then the modal columns), so that it rounds as the dense product."""
+    acc = 0.0
+    b0 = G_body[row, 0]
+    b1 = G_body[row, 1]
+    first = 1 if (b1 >= 0 and b0 > b1) else 0
+    for k in range(2):
+        s = first if k == 0 else 1 - first
+        b = G_body[row, s]
+        if b >= 0:
+            for c in range(6):
+                acc += G_blk[row, s, c] * x[6 * b + c]
+    o = x.size - G_mod.shape[1]
+    for c in range(G_mod.shape[1]):
+        acc += G_mod[row, c] * x[o + c]
+    return acc
+
+
+@njit
+def row_add(G_blk, G_body, G_mod, row, s, out, o, o_mod):
+    """out[o + c] += G[row, c] s for the body columns c of the row and out[o_mod + c] +=
+    G_mod[row, c] s for its modal ones."""
+    for k in range(2):
+        b = G_body[row, k]
+        if b >= 0:
+            for c in range(6):
+                out[o + 6 * b + c] += G_blk[row, k, c] * s
+    for c in range(G_mod.shape[1]):
+        out[o_mod + c] += G_mod[row, c] * s
 
 
 @njit(cache=True)
-def _user_row(G, phi, phit, gamma, row, fun, t, i, j, b_i, b_j, params, P, A, S, V, W, w_i,
-              w_j, R, w_mask):
+def dense_rows(G_blk, G_body, G_mod, rows, nv):
+    """The dense G of ``rows`` (len(rows) × nv): a row's body b in columns 6 b … 6 b + 5,
+    then the modal columns from nv − n_modal (the one place G is expanded)."""
+    G = np.zeros((rows.size, nv))
+    o = nv - G_mod.shape[1]
+    for r in range(rows.size):
+        row = rows[r]
+        for k in range(2):
+            b = G_body[row, k]
+            if b >= 0:
+                for c in range(6):
+                    G[r, 6 * b + c] = G_blk[row, k, c]
+        for c in range(G_mod.shape[1]):
+            G[r, o + c] = G_mod[row, c]
+    return G
+
+
+@njit(cache=True)
+def _user_row(G, phi, phit, gamma, row, fun, t, i, j, b_i, b_j, sj, params, P, A, S, V, W,
+              w_i, w_j, R, w_mask):
     """Φ, G, Φ_t, γ of one user row (joints/user.py)."""
     zero = (0.0, 0.0, 0.0)
     val, val_t, u_, c_, gamma_h = user_row_terms(fun, t, i, j, params, P, A, V, W)
@@ -84,10 +141,10 @@ def _user_row(G, phi, phit, gamma, row, fun, t, i, j, b_i, b_j, params, P, A, S,
     s_j = row3(S, j)
     d = sub(row3(P, j), row3(P, i))
     phi[row] = val
-    _add_row(G, row, b_i, scale(-1.0, u), cross(u, add(d, s_i)), R, w_mask)
-    _add_row(G, row, b_j, u, cross(s_j, u), R, w_mask)
-    _add_row(G, row, b_j, zero, c, R, w_mask)
-    _add_row(G, row, b_i, zero, scale(-1.0, c), R, w_mask)
+    _add_row(G, row, 0, b_i, scale(-1.0, u), cross(u, add(d, s_i)), R, w_mask)
+    _add_row(G, row, sj, b_j, u, cross(s_j, u), R, w_mask)
+    _add_row(G, row, sj, b_j, zero, c, R, w_mask)
+    _add_row(G, row, 0, b_i, zero, scale(-1.0, c), R, w_mask)
     phit[row] = val_t
     wa = cross(w_i, u)
     dd = sub(row3(V, j), row3(V, i))
@@ -98,21 +155,31 @@ def _user_row(G, phi, phit, gamma, row, fun, t, i, j, b_i, b_j, params, P, A, S,
 
 @njit(cache=True)
 def evaluate_rows(kind, mi, mj, ai, bj, drv, marker_body, P, A, S, V, W, R, w_mask, fvals,
-                  phi, G, phit, gamma, t, constraint_addr, row_fun, uparams):
-    """Fill Φ, G, Φ_t, γ for every primitive row from the marker states.
+                  phi, G, G_body, G_mod, phit, gamma, t, constraint_addr, row_fun, uparams):
+    """Fill Φ, G (blocks ``G``, their bodies ``G_body``; the modal columns ``G_mod`` zeroed
+    for flexible/kernels.constraint_columns), Φ_t, γ for every primitive row from the marker
+    states.
 
     ``kind, mi, mj, ai, bj, drv`` are per-row arrays (marker indices, axis numbers 0/1/2 of
     marker i and j, driver index into ``fvals`` (n_drv × 3: f, f', f'') or −1); USER rows
     call the user constraint at ``constraint_addr[row_fun[row]]`` (callbacks.addresses) with
     their parameters ``uparams[row]`` at time t.
     """
-    G[:, :] = 0.0
+    for row in range(G_mod.shape[0]):
+        for c in range(G_mod.shape[1]):
+            G_mod[row, c] = 0.0
     zero = (0.0, 0.0, 0.0)
     for row in range(kind.size):
         i = mi[row]
         j = mj[row]
         b_i = marker_body[i]
         b_j = marker_body[j]
+        sj = 0 if b_j == b_i else 1  # one body: one block, as the dense sum
+        G_body[row, 0] = b_i
+        G_body[row, 1] = b_j if sj == 1 else -1
+        for s_ in range(2):
+            for c in range(6):
+                G[row, s_, c] = 0.0
         w_i = row3(W, i)
         w_j = row3(W, j)
         f = 0.0
@@ -128,8 +195,8 @@ def evaluate_rows(kind, mi, mj, ai, bj, drv, marker_body, P, A, S, V, W, R, w_ma
             b = col3(A, j, bj[row])
             axb = cross(a, b)
             phi[row] = dot(a, b)
-            _add_row(G, row, b_i, zero, axb, R, w_mask)
-            _add_row(G, row, b_j, zero, scale(-1.0, axb), R, w_mask)
+            _add_row(G, row, 0, b_i, zero, axb, R, w_mask)
+            _add_row(G, row, sj, b_j, zero, scale(-1.0, axb), R, w_mask)
             wa = cross(w_i, a)
             wb = cross(w_j, b)
             phit[row] = 0.0
@@ -140,8 +207,8 @@ def evaluate_rows(kind, mi, mj, ai, bj, drv, marker_body, P, A, S, V, W, R, w_ma
             s_j = row3(S, j)
             d = sub(row3(P, j), row3(P, i))
             phi[row] = dot(a, d) - f
-            _add_row(G, row, b_i, scale(-1.0, a), cross(a, add(d, s_i)), R, w_mask)
-            _add_row(G, row, b_j, a, cross(s_j, a), R, w_mask)
+            _add_row(G, row, 0, b_i, scale(-1.0, a), cross(a, add(d, s_i)), R, w_mask)
+            _add_row(G, row, sj, b_j, a, cross(s_j, a), R, w_mask)
             phit[row] = -fd
             wa = cross(w_i, a)
             dd = sub(row3(V, j), row3(V, i))
@@ -149,8 +216,8 @@ def evaluate_rows(kind, mi, mj, ai, bj, drv, marker_body, P, A, S, V, W, R, w_ma
             gamma[row] = -(dot(cross(w_i, wa), d) + 2.0 * dot(wa, dd) + dot(a, acc_d)) + fdd
         elif k == USER:
             fun = constraint_at(constraint_addr[row_fun[row]])
-            _user_row(G, phi, phit, gamma, row, fun, t, i, j, b_i, b_j, uparams[row], P, A, S,
-                      V, W, w_i, w_j, R, w_mask)
+            _user_row(G, phi, phit, gamma, row, fun, t, i, j, b_i, b_j, sj, uparams[row], P, A,
+                      S, V, W, w_i, w_j, R, w_mask)
         else:  # ANGLE about z_i: sin(θ − f) = s cos f − c sin f, s = y_i·x_j, c = x_i·x_j
             xi = col3(A, i, 0)
             yi = col3(A, i, 1)
@@ -163,8 +230,8 @@ def evaluate_rows(kind, mi, mj, ai, bj, drv, marker_body, P, A, S, V, W, R, w_ma
             ys = cross(yi, xj)  # ds/dw_i (world); ds/dw_j = −ys
             xs = cross(xi, xj)
             cw = sub(scale(cf, ys), scale(sf, xs))
-            _add_row(G, row, b_i, zero, cw, R, w_mask)
-            _add_row(G, row, b_j, zero, scale(-1.0, cw), R, w_mask)
+            _add_row(G, row, 0, b_i, zero, cw, R, w_mask)
+            _add_row(G, row, sj, b_j, zero, scale(-1.0, cw), R, w_mask)
             wij = sub(w_i, w_j)
             s_dot = dot(wij, ys)
             c_dot = dot(wij, xs)
