@@ -49,12 +49,14 @@ def test_handle_reads_and_writes_the_packed_arrays():
 
 
 def test_handle_keeps_its_arrays_alive():
-    h = pack(LAYOUT, {"a": (np.ones(3), np.ones((2, 2))),
+    """Arrays created in the call and referenced only by the handle survive a collection
+    (the shapes are those `_read_and_write` indexes: it does not check bounds)."""
+    h = pack(LAYOUT, {"a": (np.ones(3), np.ones((2, 3))),
                       "b": (np.zeros(3, dtype=np.int64), np.zeros(2, dtype=bool),
-                            np.zeros((1, 1, 1)))})
+                            np.zeros((2, 2, 3)))})
     import gc
     gc.collect()
-    assert _read_and_write(h) == pytest.approx(3.0 + 1.0 + 0 + 0 + 0 + 1)
+    assert _read_and_write(h) == pytest.approx(3.0 + 1.0 + 0 + 0 + 0 + 3)
 
 
 @pytest.mark.parametrize("bad, match", [
