@@ -192,7 +192,7 @@ class Evaluation:
         self._entry = None
 
     def __call__(self, t, q, v, lam_full):
-        # writable C arrays: a read-only one (a frozen System's q0) would be another type
+        # writable C arrays: a read-only one (a user's) would be another type to numba
         q, v, lam_full = (np.require(a, dtype=float, requirements=("C", "W"))
                           for a in (q, v, lam_full))
         if self._entry is None:

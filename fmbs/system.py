@@ -22,8 +22,11 @@ the velocity form G(q) v + Φ_t = 0 and acceleration form G v̇ = γ (joints/pri
 The ``System`` never stores state: every method takes (t, q, v, λ) explicitly, and the state
 of the switched elements (the constraint rows in the equations, the friction states, the hold
 values of stuck joints) in a ``SwitchState`` owned by the run (``state=``; default: a fresh
-one on the System's own rows). After finalize its parameter arrays are read-only; the
-arrays whose names start with ``_`` are the kernels' scratch. A System pickles: the compiled
+one on the System's own rows). After finalize no run, statics or assembly writes its
+parameter arrays (tests/core/test_system_state.py hashes them); they are not flagged
+read-only, because numba types a read-only array as another type and would compile every
+kernel called from Python a second time (about 20 s of a first run). The arrays whose names
+start with ``_`` are the kernels' scratch. A System pickles: the compiled
 pieces (C callbacks of user functions, their addresses) are rebuilt on first use after
 loading, from numba's disk cache, and user functions are pickled by reference.
 """
@@ -44,7 +47,7 @@ from .callbacks import addresses
 from .compiled import Evaluation
 from .flexible import kernels as flexk
 from .forces import FAMILIES
-from .forces.base import MarkerStates, TablePack
+from .forces.base import MarkerStates
 from .joints.library import DRIVER_KINDS, JOINT_ROWS
 from .joints.primitives import (
     ANGLE,
@@ -243,37 +246,6 @@ class System:
                            self.uparams.copy(), self.time_functions.coeffs.copy(),
                            _empty_switch_spec())
 
-    def _frozen_arrays(self):
-        """Every parameter array of the System (not the scratch arrays ``_*``)."""
-        out = []
-
-        def add(x):
-            if isinstance(x, np.ndarray):
-                out.append(x)
-            elif isinstance(x, (tuple, list)):
-                for y in x:
-                    add(y)
-
-        for k, x in vars(self).items():
-            if not k.startswith("_"):
-                add(x)
-        for x in vars(self.time_functions).values():
-            add(x)
-        for fam in self.families:
-            for k, x in vars(fam).items():
-                if k.startswith("_") or k == "body_angular_velocities":
-                    continue
-                add(x)
-                if isinstance(x, TablePack):
-                    for y in vars(x).values():
-                        add(y)
-        return out
-
-    def _freeze(self):
-        """Make every parameter array read-only (the kernels only read them)."""
-        for a in self._frozen_arrays():
-            a.flags.writeable = False
-
     def __getstate__(self):
         """A picklable copy of the state: no compiled pieces (rebuilt on first use), user
         functions by reference (module and name), an error naming the element otherwise."""
@@ -285,7 +257,6 @@ class System:
     def __setstate__(self, data):
         vars(self).update(pickle.loads(data["system"]))
         self._compiled = {}
-        self._freeze()  # numpy does not pickle the flag
 
     def flex_dims(self):
         return np.array([self.nq_rigid, self.nv_rigid, self.n_flex, self.fm_marker.size],
@@ -730,11 +701,9 @@ def build_system(model, *, assemble=True, keep=(), tol=1e-10, move_tol=1e-6):
     system.permanent_rows = np.setdiff1d(np.arange(len(kind)),
                                          np.array(switched, dtype=np.int64))
     system._setup_flexible(bodies, m_obj)
-    system._freeze()  # before the assembly: its kernels see the arrays as they stay
     if assemble:
         assemble_initial_state(system, bodies, [index[n] for n in keep], tol=tol,
                                move_tol=move_tol)
-        system._freeze()
     return system
 
 

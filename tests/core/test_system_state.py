@@ -141,18 +141,15 @@ def _digest(system):
 def test_simulate_leaves_every_system_array_bit_identical(build):
     """simulate with stick-slip friction (hold values, friction states), a microslip (its
     anchor) and a unilateral contact (active rows) changes none of the System's arrays
-    (SHA-256 of each before and after), and these arrays are read-only; the runs did switch
-    (so the state had to go somewhere)."""
+    (SHA-256 of each before and after); the runs did switch (so the state had to go
+    somewhere)."""
     system = build()
     arrays = _arrays(system)
     assert len(arrays) > 40
-    assert [p for p, a in arrays if a.flags.writeable] == []
     before = _digest(system)
     res = fmbs.simulate(system, 1.0, rtol=1e-8, atol=1e-10, dt_out=0.01)
     assert len(res.info["switches"]) >= 2
     assert _digest(system) == before
-    with pytest.raises(ValueError, match="read-only"):
-        system.keep_rows[0] = 1
 
 
 def test_statics_leaves_every_system_array_bit_identical():
@@ -202,7 +199,6 @@ def test_a_pickled_system_simulates_bit_identically(build, tmp_path):
     data = pickle.dumps(system)  # after a run: the callbacks exist and are left out
     loaded = pickle.loads(data)
     assert loaded._compiled == {}
-    assert [p for p, a in _arrays(loaded) if a.flags.writeable] == []
     for a, b in zip(ref[:4], _run(loaded)[:4]):
         assert a.shape == b.shape and np.array_equal(a, b)
     assert _run(loaded)[4] == ref[4]
