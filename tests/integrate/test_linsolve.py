@@ -4,10 +4,10 @@ a second solver swapped in through the seam giving the same run."""
 import numpy as np
 import pytest
 import scipy.linalg
-from numba import njit
 
 from fmbs.integrate import BDF, solve_dae, solve_dae_jit
 from fmbs.integrate.linsolve import DENSE_LU, REFERENCE
+from tests.integrate.test_solve_dae_jit import fun_ggl
 
 STAT_KEYS = ("nfev", "njev", "nlu", "n_steps", "n_rejected")
 
@@ -48,17 +48,6 @@ def test_reference_solver_solves():
     x = b.copy()
     REFERENCE.solve(A, fw, iw, x)
     np.testing.assert_allclose(x, np.linalg.solve(J, b), rtol=1e-14)
-
-
-@njit(cache=True)
-def fun_ggl(t, z, zp, g, out):
-    x, y, u, w, lam, mu = z[0], z[1], z[2], z[3], z[4], z[5]
-    out[0] = zp[0] - u + x * mu
-    out[1] = zp[1] - w + y * mu
-    out[2] = zp[2] + x * lam
-    out[3] = zp[3] + g[0] + y * lam
-    out[4] = x * x + y * y - 1.0
-    out[5] = x * u + y * w
 
 
 def initial_ggl(theta0=0.5, g=9.81):
