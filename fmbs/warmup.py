@@ -30,7 +30,7 @@ from . import compiled
 from .integrate import stepper
 
 #: compile time of the first run of the demo job on the reference machine (2 cores), s
-EXPECTED_FIRST_RUN_S = 30
+EXPECTED_FIRST_RUN_S = 50
 NOTICE = ("fmbs: compiling kernels (first run after installation only, about {} s on two "
           "cores)")
 
