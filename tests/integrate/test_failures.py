@@ -25,7 +25,14 @@ def nan_after(t_bad, component, value=np.nan):
     return fun
 
 
-def test_nan_residual_fails_with_time_and_component_name():
+@pytest.fixture(scope="module")
+def compiled():
+    """One short run first, so that the timed runs below time the failure, not numba's
+    first compilation of the integrator (which a cold cache puts in whichever test is first)."""
+    solve_dae(fun_decay, (0.0, 0.01), Y0, YP0)
+
+
+def test_nan_residual_fails_with_time_and_component_name(compiled):
     names = ["x", "lambda[joint3.x]"]
     start = time.perf_counter()
     res = solve_dae(nan_after(0.0123, 1), (0.0, 1.0), [1.0, 1.0], [-1.0, -1.0], rtol=1e-6,
@@ -46,7 +53,7 @@ def test_inf_residual_without_names():
     assert "residual component 0 is inf at t = 0.5 s" in res.message
 
 
-def test_singular_iteration_matrix_fails_clearly():
+def test_singular_iteration_matrix_fails_clearly(compiled):
     # The second unknown never enters the residual: dF/dy + cj dF/dyp is singular
     # for every h, so step reductions cannot help.
     def fun(t, y, yp):
