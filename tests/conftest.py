@@ -2,8 +2,8 @@
 
 The suite runs in two worker processes (pytest-xdist, pyproject.toml), each beside fmbs's
 warm-up process, which compiles the solver's kernels in the background (fmbs/warmup.py). BLAS
-threads that compete with them cost more than they give for the suite's small matrices. Set here before numpy is imported; a value in the environment
-wins.
+threads that compete with them cost more than they give for the suite's small matrices. Set
+here before numpy is imported; a value in the environment wins.
 """
 
 import os
