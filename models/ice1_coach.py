@@ -13,8 +13,10 @@ bolsters, two bogie frames and four wheelsets, in the two adaptations of the pap
   6×6 trailing-arm bushing of Fig. 19 (items 12–17) at its pivot and by the elastomeric primary
   spring (items 1–3) above the axle, with the bilinear vertical damper of Fig. 20 beside it;
   both preloaded by the 5000 N longitudinal prestress of §6.2.3 (equal and opposite). The
-  secondary suspension is that of Fig. 19 (= Fig. 13) with the coil springs' shear stiffness
-  of §5.2, a property of the springs, not of the adaptation.
+  secondary suspension is that of Fig. 19 (= Fig. 13) with both §5.2 changes, properties of
+  the coach, not of the adaptation: the coil springs' shear stiffness and the yaw damping of
+  data set A (the 260 000 N s/m longitudinal dampers). The reading of Fig. 19 is under "Data
+  choices"; ``dict(PARAMETERS, **FIG19_AS_PRINTED)`` runs Fig. 19 as printed.
 
 Bolster and pivot (Fig. 13, items 8 and 10): each bolster sits on the carbody on a revolute
 about the vertical (the centre pivot) with the rotational spring–damper c_p = 35e6 N m/rad,
@@ -49,6 +51,23 @@ Data choices (GEARBODIES D4.2 gives masses, inertias and rates, not geometry; va
   towards the bogie centre (assumed).
 - Trailing-arm bushing: Fig. 19 gives no H, so the coupling terms of the §5.3 matrix are left
   out (H = 0); the rotation about the lateral axis has no stiffness and 10 N m s/rad.
+- Reading of Fig. 19 (adaptation 2). Stiffnesses as printed, SI: Tables 7 and 9 show the
+  bushing and the primary spring sharing the longitudinal and lateral forces at about 10–20
+  kN each, which needs rates of one order (5e6 and 3.5e6 N/m), not a rigid bushing (N/mm).
+  At the axlebox this gives k_x = 5e6 + 3.5e6 = 8.5e6 N/m (adaptation 1: 5.2e7), k_y =
+  8.5e6 N/m (3.5e6), and a wheelset yaw stiffness in the frame of 2 b² k_x + 2 L² k_y,arm +
+  2 k_rot,z = 1.92e7 N m/rad (b = 1.0 m, L = 0.45 m; adaptation 1: 2 b² 5.2e7 = 1.04e8), a
+  fifth. Damping: §6.2.3 says "the damping is simulated only in the vertical direction via
+  the bi-linear damper" (no hysteresis in Fig. 34), so the spring's d_xx, d_yy of Fig. 19
+  are not used. The bushing's C^tArm = 1e6 N s/m read as a viscous damper is a loss factor
+  c ω / k = 7.5 at the 6 Hz of the hunting, where an elastomer has 0.05–0.2; with it the
+  bushing is a damper that ties each wheelset's lateral and yaw motion to the frame and the
+  coach hunts from 160 km/h whatever its yaw damping (176 km/h with the dampers of §5.2;
+  validation/ice1_stability.py). It is read as the bushing of a rubber of loss factor 0.1
+  (ARM_LOSS_FACTOR), matched at 6 Hz: 1.3e4 N s/m, 265 N m s/rad. Rotational rates as
+  printed, N m/rad (1e5 N m/deg would add 1.1e7 N m/rad of yaw stiffness, ζ +0.008 at
+  360 km/h: not decisive). The yaw damping of §5.2 is kept (the UM model's 500 N s/m of
+  Fig. 19 item 5 is data set B's, which §5.2 finds too low for the coach).
 - Bilinear damper (Fig. 20 has no numbers): 1e4 N s/m (Fig. 19 item 3) up to 0.1 m/s, 2.5e3
   N s/m beyond (assumed, as the rig demo).
 
@@ -86,6 +105,19 @@ ADAPTATIONS = ("bearings", "elastomers")
 TRACKS = ("flexible", "rigid")
 CARBODIES = ("rigid", "flexible")
 
+#: loss factor tan δ of the trailing-arm bushing's elastomer (natural rubber of suspension
+#: parts: 0.05–0.2; assumed) and the frequency [Hz] at which its hysteresis is matched by a
+#: viscous damper (the coach's hunting near its critical speed, 6 Hz)
+ARM_LOSS_FACTOR, ARM_DAMPING_FREQUENCY = 0.1, 6.0
+
+
+def _loss_damping(stiffness, eta=ARM_LOSS_FACTOR, f=ARM_DAMPING_FREQUENCY):
+    """Viscous damping [N s/m or N m s/rad] with the loss factor ``eta`` of an elastomer of
+    ``stiffness`` at ``f`` [Hz]: c = η k / (2π f) (the dissipation per cycle of a hysteretic
+    element, c ω = η k)."""
+    return tuple(float(eta * k / (2 * np.pi * f)) for k in stiffness)
+
+
 PARAMETERS = dict(
     # GEARBODIES D4.2 Fig. 13 (masses [kg], inertias [kg m²] about the CoG)
     m_wheelset=1850.0, I_wheelset=(960.0, 85.0, 960.0),
@@ -99,9 +131,11 @@ PARAMETERS = dict(
     lateral_clearance=0.0125,                 # §5.1/§5.2: ±12.5 mm
     # §5.2 adaptation 1
     coil_shear=25000.0, longitudinal_damping=260000.0,
-    # Fig. 19 (adaptation 2): elastomeric primary spring, trailing-arm bushing
-    elastomer_c=(3.5e6, 3.5e6, 1.0e6), elastomer_d=(6e4, 6e4, 0.0),
-    arm_c=(5e6, 5e6, 5e6, 1e5, 0.0, 1e5), arm_d=(1e6, 1e6, 1e6, 1e5, 10.0, 1e5),
+    # Fig. 19 (adaptation 2): elastomeric primary spring (no damping but the vertical damper,
+    # §6.2.3), trailing-arm bushing (damping from the elastomer's loss factor: the docstring)
+    elastomer_c=(3.5e6, 3.5e6, 1.0e6), elastomer_d=(0.0, 0.0, 0.0),
+    arm_c=(5e6, 5e6, 5e6, 1e5, 0.0, 1e5),
+    arm_d=(*_loss_damping((5e6, 5e6, 5e6, 1e5)), 10.0, *_loss_damping((1e5,))),
     damper_low=1e4, damper_high=2.5e3, damper_knee=0.1,   # Fig. 20 (slopes assumed)
     prestress=5000.0,                          # §6.2.3 [N]
     # assumed
@@ -114,6 +148,12 @@ PARAMETERS = dict(
     # roll inertia m L²/12) with its share of rail; the pads at the rails, ±0.75 m (assumed)
     m_sleeper=300.0, I_sleeper=(170.0, 30.0, 170.0), rail_offset=0.75,
 )
+#: Fig. 19 read as printed (the former default, a plausible alternative): the bushing's
+#: C^tArm = 1e6 N s/m and 1e5 N m s/rad as viscous dampers, the primary spring's d_xx = d_yy
+#: = 6e4 N s/m, the secondary longitudinal dampers of Fig. 19 (item 5: 500 N s/m);
+#: ``dict(PARAMETERS, **FIG19_AS_PRINTED)``
+FIG19_AS_PRINTED = dict(arm_d=(1e6, 1e6, 1e6, 1e5, 10.0, 1e5), elastomer_d=(6e4, 6e4, 0.0),
+                        longitudinal_damping=500.0)
 SIMULATION = dict(t_end=4.0, formulation="ggl", rtol=1e-5, atol=1e-7, dt_out=0.01,
                   keep_jacobian=True,
                   plot=["force/contact_11/lateral_displacement",
@@ -334,7 +374,7 @@ def _bogie(m, body, k, x, xb, V, p, adaptation, track, tr, t_run, tab, rails):
                        position=(x, 0, p["z_frame"]), velocity=(V, 0, 0))
     shear = p["coil_shear"]
     cx, _, cz = p["secondary_c"]
-    dx = p["longitudinal_damping"] if adaptation == "bearings" else p["secondary_d"][0]
+    dx = p["longitudinal_damping"]   # §5.2, both adaptations (module docstring)
     zs = p["z_secondary"]
     for side, y in (("l", p["secondary_half_gauge"]), ("r", -p["secondary_half_gauge"])):
         m.add_bushing(f"secondary_{k}{side}",

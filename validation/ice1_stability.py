@@ -60,6 +60,9 @@ Results go to out/validation/ice1_stability/result.json; the linear results of e
 """
 
 import argparse
+import ast
+import hashlib
+import inspect
 import json
 import time
 from pathlib import Path
@@ -89,8 +92,11 @@ CASES = {
     "base": ("bearings", dict(coil_shear=0.0, longitudinal_damping=500.0)),
     "coil_shear_only": ("bearings", dict(longitudinal_damping=500.0)),
     "damping_only": ("bearings", dict(coil_shear=0.0)),
-    # a sensitivity: adaptation 2 with the 260 kN s/m longitudinal dampers of adaptation 1
-    "elastomers_damped": ("elastomers", dict(secondary_d=(260000.0, 2.0e4, 2.0e4))),
+    # adaptation 2: Fig. 19 as printed (the former default), and each of its two changes
+    "elastomers_fig19": ("elastomers", ice1_coach.FIG19_AS_PRINTED),
+    "elastomers_fig19_dampers": ("elastomers", dict(ice1_coach.FIG19_AS_PRINTED,
+                                                    longitudinal_damping=260000.0)),
+    "elastomers_no_dampers": ("elastomers", dict(longitudinal_damping=500.0)),
 }
 #: speeds of the root locus [m/s] (72–540 km/h)
 GRID = np.arange(20.0, 151.0, 10.0)
@@ -114,6 +120,31 @@ PAPER = {"stable_kmh": 360.0, "unstable_kmh": 392.0, "base_kmh": 300.0}
 def _build(case):
     adaptation, changes = CASES[case]
     return ice1_coach.stability_build(adaptation, dict(ice1_coach.PARAMETERS, **changes))
+
+
+def _code_digest(module):
+    """sha256 of ``module``'s code without its docstrings and comments (its AST): edits of
+    the text leave the cache valid, edits of the code do not."""
+    tree = ast.parse(inspect.getsource(module))
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if (isinstance(body, list) and body and isinstance(body[0], ast.Expr)
+                and isinstance(body[0].value, ast.Constant)
+                and isinstance(body[0].value.value, str)):
+            node.body = body[1:] or [ast.Pass()]
+    return hashlib.sha256(ast.dump(tree).encode()).hexdigest()
+
+
+def fingerprint(case):
+    """The key of ``case``'s cached results: its adaptation and parameters
+    (ice1_coach.PARAMETERS with its changes), the code of models/ice1_coach.py and the
+    settings of the runs here; a cached result with another fingerprint is recomputed."""
+    adaptation, changes = CASES[case]
+    p = dict(ice1_coach.PARAMETERS, **changes)
+    settings = (adaptation, sorted((k, repr(v)) for k, v in p.items()),
+                _code_digest(ice1_coach), list(GRID), LINEAR_TOL, sorted(SIMULATION.items()),
+                OUTPUT_STEP, ice1_coach.DEVIATION_START)
+    return hashlib.sha256(repr(settings).encode()).hexdigest()[:16]
 
 
 # ---------------------------------------------------------------- linear
@@ -186,6 +217,7 @@ def linear_part(case, png=None):
         axes[0].set_xlim(-40.0, 15.0)   # the hunting and carbody modes
         axes[0].set_ylim(0.0, 12.0)
         fig.tight_layout()
+        png.parent.mkdir(parents=True, exist_ok=True)
         with replaced_atomically(png) as tmp:
             fig.savefig(tmp, format="png")
     zeta, col = _least_oscillatory(rl.damping, rl.frequency)
@@ -214,6 +246,7 @@ def linear_part(case, png=None):
         out.update(critical_speed_kmh=float(3.6 * v), bracket_kmh=[3.6 * lo, 3.6 * hi],
                    frequency_hz=float(f_hi), mode=desc)
     out["wall_s"] = time.perf_counter() - t0
+    out["fingerprint"] = fingerprint(case)
     return out
 
 
@@ -224,7 +257,9 @@ def half_sine(case, V, runs, *, rerun=False, keep_trace=False, distance=RUN_AFTE
     {"stable", "rate", "channel", "frequency_hz", "wall_s"} (+ "t", "psi" when
     ``keep_trace``), from ``runs`` (the cache) unless ``rerun``."""
     key = f"{case}@{V:.3f}" + ("" if distance == RUN_AFTER else f"/{distance:g}m")
-    if key in runs and not rerun and (not keep_trace or "t" in runs[key]):
+    fp = fingerprint(case)
+    if (key in runs and not rerun and runs[key].get("fingerprint") == fp
+            and (not keep_trace or "t" in runs[key])):
         return runs[key]
     dev = alignment_deviation(ice1_coach.DEVIATION_START)
     end = _deviation_end(dev)
@@ -239,7 +274,7 @@ def half_sine(case, V, runs, *, rerun=False, keep_trace=False, distance=RUN_AFTE
            "rate": float(decays[worst].rate), "channel": worst,
            "frequency_hz": float(decays[worst].frequency),
            "rates": {c: float(d.rate) for c, d in decays.items()},
-           "wall_s": time.perf_counter() - t0}
+           "wall_s": time.perf_counter() - t0, "fingerprint": fp}
     if keep_trace:
         out["t"] = [float(x) for x in res.t]
         out["psi"] = {c: [float(x) for x in res.channel(c)] for c in names}
@@ -343,6 +378,10 @@ def _result(linear, figs, nonlinear):
                  "nonlinear_kmh": nonlinear.get(case, {}).get("critical_speed_kmh"),
                  "mode": linear[case]["mode"]} for case in CASES
           if CASES[case][0] == "bearings"}
+    a2 = {case: {"linear_kmh": linear[case]["critical_speed_kmh"],
+                 "nonlinear_kmh": nonlinear.get(case, {}).get("critical_speed_kmh"),
+                 "mode": linear[case]["mode"]} for case in CASES
+          if CASES[case][0] == "elastomers"}
     lin_e = linear["elastomers"]
     ref = kinematic_reference(lin_e["bracket_kmh"][1] / 3.6) if lin_e.get("bracket_kmh") else {}
     return {
@@ -351,6 +390,7 @@ def _result(linear, figs, nonlinear):
         "half_sine": {k: {"stable": r["stable"], "rate": r["rate"], "channel": r["channel"],
                           "frequency_hz": r["frequency_hz"]} for k, r in figs.items()},
         "adaptation_1": a1,
+        "adaptation_2": a2,
         "linear": linear,
         "nonlinear": nonlinear,
         "kinematic_reference": ref,
@@ -367,9 +407,10 @@ def run(rerun=False, nonlinear_adaptation_1=False):
     linear_path = OUT / "linear.json"
     linear = (json.loads(linear_path.read_text()) if linear_path.exists() and not rerun
               else {})
+    linear = {c: v for c, v in linear.items() if c in CASES}
     t0 = time.perf_counter()
     for case in CASES:
-        if case in linear:
+        if linear.get(case, {}).get("fingerprint") == fingerprint(case):
             continue
         png = OUT / f"root_locus_{case}.png" if case in ("elastomers", "adapted") else None
         linear[case] = linear_part(case, png)
@@ -418,6 +459,10 @@ def main(argv=None):
           f"{PAPER['stable_kmh']:.0f}–{PAPER['unstable_kmh']:.0f})")
     le = r["linear"]["elastomers"]
     print(f"  linear critical speed {kmh(r['critical_speed_linear_kmh'])} km/h: {le['mode']}")
+    print("adaptation 2 readings (module docstring)")
+    for case, v in r["adaptation_2"].items():
+        print(f"  {case:24s} linear {kmh(v['linear_kmh'])} km/h, nonlinear "
+              f"{kmh(v['nonlinear_kmh'])} km/h: {v['mode']}")
     print("adaptation 1 (bearings), §5.2 (paper: base near 300 km/h, higher adapted)")
     for case, v in r["adaptation_1"].items():
         print(f"  {case:16s} linear {kmh(v['linear_kmh'])} km/h, nonlinear "

@@ -98,3 +98,17 @@ def test_bad_input_names_the_argument():
         coach.scenario(4)
     with pytest.raises(ValueError, match="speed"):
         coach.build_model("bearings", speed=-1.0)
+
+
+def test_bushing_damping_from_the_loss_factor():
+    """The trailing-arm bushing's viscous damping dissipates per cycle at
+    ARM_DAMPING_FREQUENCY what a hysteretic elastomer of loss factor ARM_LOSS_FACTOR does:
+    c ω = η k (the definition of the loss factor), for Fig. 19's 5e6 N/m and 1e5 N m/rad;
+    about the pivot axis Fig. 19's 10 N m s/rad."""
+    p = coach.PARAMETERS
+    w = 2 * np.pi * coach.ARM_DAMPING_FREQUENCY
+    for c, k in zip(p["arm_d"], p["arm_c"]):
+        if k > 0:
+            assert c * w == pytest.approx(coach.ARM_LOSS_FACTOR * k, rel=1e-12)
+    assert p["arm_d"][4] == 10.0
+    assert p["elastomer_d"] == (0.0, 0.0, 0.0)

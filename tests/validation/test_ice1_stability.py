@@ -66,6 +66,52 @@ def test_linearizations_in_common_states_keep_the_eigenvalues(adapted):
     assert np.abs(a - b).max() < 1e-8 * np.abs(a).max()
 
 
+def _hunting_damping(parameters, speed):
+    """Damping ratio of the least damped oscillatory mode of adaptation 2 at ``speed``."""
+    build = ice1_coach.stability_build("elastomers", parameters)
+    return ice1_stability._margin(build, speed)[0]
+
+
+def test_elastomer_coach_is_stable_at_the_papers_stable_speed():
+    """GEARBODIES D4.2 §5.3.4: the elastomer coach is stable at 100 m/s (360 km/h). The
+    default reading of Fig. 19 (bushing damping from the elastomer's loss factor, the
+    primary spring undamped but vertically, §6.2.3; the §5.2 yaw damping) has its least
+    damped oscillation damped at 100 m/s (measured ζ = +0.05); Fig. 19 as printed (1e6 N s/m
+    viscous bushing, 500 N s/m secondary dampers) hunts there (ζ = −0.23; linear critical
+    speed 160 km/h). Asserted: ζ > +0.01 and ζ < −0.05 (the signs with a margin of the
+    linearization's accuracy, ~1e-3)."""
+    p = ice1_coach.PARAMETERS
+    assert _hunting_damping(p, 100.0) > 0.01
+    assert _hunting_damping(dict(p, **ice1_coach.FIG19_AS_PRINTED), 100.0) < -0.05
+
+
+def test_cache_is_keyed_by_the_model(monkeypatch, tmp_path):
+    """A cached result is reused only for the same case, parameters and model code: the
+    fingerprint changes with a parameter of ice1_coach.PARAMETERS and with the code of a
+    module, not with its docstrings or comments."""
+    fp = ice1_stability.fingerprint("elastomers")
+    assert fp != ice1_stability.fingerprint("elastomers_fig19")
+    monkeypatch.setitem(ice1_coach.PARAMETERS, "arm_length", 0.5)
+    assert ice1_stability.fingerprint("elastomers") != fp
+    monkeypatch.undo()
+    assert ice1_stability.fingerprint("elastomers") == fp
+
+    import importlib.util
+
+    def digest(name, text):
+        path = tmp_path / f"{name}.py"
+        path.write_text(text)
+        spec = importlib.util.spec_from_file_location(name, path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        return ice1_stability._code_digest(module)
+
+    a = digest("m_a", '"""doc"""\nK = 1.0\n\n\ndef f():\n    """f."""\n    return K\n')
+    b = digest("m_b", '"""other"""\nK = 1.0  # note\n\n\ndef f():\n    return K\n')
+    c = digest("m_c", '"""doc"""\nK = 2.0\n\n\ndef f():\n    """f."""\n    return K\n')
+    assert a == b != c
+
+
 def test_bad_adaptation_and_speed_are_refused():
     with pytest.raises(ValueError, match="adaptation"):
         ice1_coach.stability_build("springs")
