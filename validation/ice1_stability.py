@@ -27,19 +27,31 @@ Measured (S1002/UIC60 1:40, linearized at y = 0; figures in result.json):
   dampers make the difference: the bogie's yaw damping (§5.2) is d_p = 4e6 N m s/rad in
   series with 2 a² d_x, a = 1.23 m: 1.5 kN m s/rad with d_x = 500 N s/m, 657 kN m s/rad with
   260 kN s/m; 25 kN/m of coil shear beside the 0.35 MN/m beyond the clearance barely counts.
-- Adaptation 2, linear: 160 km/h (rear bogie lateral hunting, frames and wheelsets, 2.9 Hz,
-  between Klingel's rigid-bogie 2.1 Hz and wheelset 4.0 Hz: a soft wheelset guidance). The
-  half-sine runs end in a limit cycle of ~2.5 mrad angle of attack at both 360 km/h (σ =
-  +0.86/s, 5.9 Hz) and 392 km/h (+0.37/s, 6.5 Hz): unstable at both, where the paper is
-  stable at 360 km/h. Nonlinear critical speed by bisection: 163 km/h (stable at 158,
-  unstable at 163 km/h: σ = −0.027 and +0.0009/s, 3.0 Hz), the linear one's 160 km/h within
-  the bracket: no subcritical gap at this resolution. The trailing arms guide each axlebox
-  by 3.5e6 + 5e6 N/m longitudinally (Fig. 19, items 1 and 12) against 5.2e7 N/m in
-  adaptation 1, a sixth of the wheelset yaw stiffness; the 260 kN s/m dampers of adaptation
-  1 raise it only to 176 km/h (case "elastomers_damped"), so the guidance, not the yaw
-  damping, sets it. The paper's UM model has more than Fig. 19 shows (70 DoF against our 52)
-  and geometry the paper does not give (spring and damper spacings, heights, arm length:
-  assumed, models/ice1_coach.py).
+- Adaptation 2, linear (the readings of Fig. 19: models/ice1_coach.py, "Data choices"):
+  the default ("elastomers": bushing damping of a rubber of loss factor 0.1, the primary
+  spring undamped but vertically as §6.2.3 says, the §5.2 yaw dampers) 427 km/h (bogie
+  lateral hunting, frames and wheelsets, 6.7 Hz), above the paper's 360 (stable) – 392
+  (unstable) km/h, which are nonlinear. Fig. 19 as printed ("elastomers_fig19": the
+  bushing's C^tArm = 1e6 N s/m viscous, d_xx = d_yy = 6e4 N s/m in the spring, the 500 N
+  s/m secondary dampers of item 5) 160 km/h (rear bogie hunting, 2.9 Hz); with the §5.2
+  dampers only 176 km/h ("elastomers_fig19_dampers"): the viscous bushing (c ω/k = 7.5 at
+  6 Hz, no elastomer) ties the wheelsets' lateral and yaw motion to the frames and no yaw
+  damping saves it. The default without the §5.2 dampers ("elastomers_no_dampers") 289 km/h:
+  the soft guidance (yaw stiffness of the wheelset in the frame 1.92e7 N m/rad against
+  1.04e8 in adaptation 1) needs the yaw damping of the bogie, as adaptation 1 does less.
+- Adaptation 2, half-sine: the 15 mm, 20 m deviation at 100 m/s moves the track 15 mm
+  sideways in 50 ms (14.8 m/s²); in both readings the leading wheelset is 20 mm off the
+  track centre within 0.1 s, past the flange's steepest point (70° at 8 mm; 39° at 12 mm,
+  the end of the contact table): it climbs the flange, with normal forces of 1.5–3.5 MN in
+  the elastic contact. Fig. 19 as printed falls back to a 6 mm, 2.2 mrad limit cycle (σ =
+  +0.86/s at 360 km/h, +0.37/s at 392 km/h); the default, with its lightly damped wheelset
+  guidance, derails at 360 km/h (120 mm at 0.45 s; σ of the fit +17/s) and at 288 km/h
+  flanges repeatedly (20 mm, 20 mrad). So in this model the paper's test is one of flange
+  climbing on the first impact, not of the decay of hunting, and no nonlinear critical
+  speed of the default is given yet (the bisection needs runs below 288 km/h). The paper's
+  UM model passes 100 m/s "not enough to disturb the system from its balanced state": its
+  contact (flange, table range, contact damping) or its wheelset guidance keeps the leading
+  wheelset off the flange tip.
 - Conicity: the linearization at y = 0 sees the local slope of the table, λ0 = 0.111
   (S1002 on UIC60 1:40 has two-point contact within ±0.2 mm of the centre); the 15 mm
   deviation drives the wheelsets to amplitudes where the harmonic conicity is 0.37 (1 mm),
