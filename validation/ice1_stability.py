@@ -5,9 +5,11 @@ adaptation-1 changes (the paper's Fig. 14 against Fig. 17).
 - Half-sine test (§5.3.4, adaptation 2, "elastomers"): the coach runs over a half-sine lateral
   deviation of both rails, 20 m wavelength and 15 mm amplitude (wheelrail.stability), at
   100 m/s (stable in the paper) and 109 m/s (unstable); the growth rate σ [1/s] of the angle
-  of attack of each wheelset after the deviation decides (σ < 0: stable). The nonlinear
-  critical speed is bisected between a stable and an unstable speed to ``NONLINEAR_TOL`` and
-  interpolated in σ. Fig. 24 (angle of attack of the four wheelsets at the two speeds) as a PNG.
+  of attack of each wheelset after the deviation decides (σ < 0: stable; a run whose
+  wheelset leaves the contact table, FLANGE_CLIMB, has climbed the flange and is unstable).
+  The nonlinear critical speed is bisected between a stable and an unstable speed to
+  ``NONLINEAR_TOL`` and interpolated in σ. Fig. 24 (angle of attack of the four wheelsets at
+  the two speeds) as a PNG.
 - Linear critical speed: the steady running on perfect track linearized at the speeds of
   ``GRID`` (wheelrail.stability.steady_linearization), the roots tracked by MAC
   (fmbs.linear.stability.root_locus), the first crossing of an oscillatory mode's damping
@@ -39,19 +41,21 @@ Measured (S1002/UIC60 1:40, linearized at y = 0; figures in result.json):
   damping saves it. The default without the §5.2 dampers ("elastomers_no_dampers") 289 km/h:
   the soft guidance (yaw stiffness of the wheelset in the frame 1.92e7 N m/rad against
   1.04e8 in adaptation 1) needs the yaw damping of the bogie, as adaptation 1 does less.
-- Adaptation 2, half-sine: the 15 mm, 20 m deviation at 100 m/s moves the track 15 mm
-  sideways in 50 ms (14.8 m/s²); in both readings the leading wheelset is 20 mm off the
-  track centre within 0.1 s, past the flange's steepest point (70° at 8 mm; 39° at 12 mm,
-  the end of the contact table): it climbs the flange, with normal forces of 1.5–3.5 MN in
-  the elastic contact. Fig. 19 as printed falls back to a 6 mm, 2.2 mrad limit cycle (σ =
-  +0.86/s at 360 km/h, +0.37/s at 392 km/h); the default, with its lightly damped wheelset
-  guidance, derails at 360 km/h (120 mm at 0.45 s; σ of the fit +17/s) and at 288 km/h
-  flanges repeatedly (20 mm, 20 mrad). So in this model the paper's test is one of flange
-  climbing on the first impact, not of the decay of hunting, and no nonlinear critical
-  speed of the default is given yet (the bisection needs runs below 288 km/h). The paper's
-  UM model passes 100 m/s "not enough to disturb the system from its balanced state": its
-  contact (flange, table range, contact damping) or its wheelset guidance keeps the leading
-  wheelset off the flange tip.
+- Adaptation 2, half-sine: the 15 mm, 20 m deviation at 100 m/s moves the rails 15 mm
+  sideways in 50 ms (14.8 m/s²); both readings hit the flange (normal forces of 1.5–3.5 MN
+  in the elastic contact). Fig. 19 as printed then settles on a 6–7 mm, 2.2 mrad limit
+  cycle on the flange (σ = +0.86/s at 360 km/h, +0.37/s at 392 km/h). The default, with its
+  lightly damped wheelset guidance, is thrown across: 22 mm off the centre line 0.1 s after
+  the deviation, past the flange's steepest point (70° at 6.4 mm; 39° at 12 mm, the end of
+  the contact table, FLANGE_CLIMB), and derails (120 mm at 0.45 s) at 360 km/h; at
+  288 km/h it flanges repeatedly (12.1 mm, 20 mrad, wheel lift); at 252 and 216 km/h it
+  recovers (30 m after the deviation: 0.9 and 0.6 mm, 0.6 and 0.5 mrad, decaying). So in
+  this model the paper's test is decided by the flange impact after the deviation, not by
+  the decay of hunting: the default's limit lies between 252 and 288 km/h, well below its
+  linear 427 km/h (the bisection to NONLINEAR_TOL is pending: ~10 runs of 3–9 min on the
+  shared machine). The paper's UM model passes 100 m/s "not enough to
+  disturb the system from its balanced state": its contact (flange, contact damping) or
+  its wheelset guidance keeps the leading wheelset off the flange tip.
 - Conicity: the linearization at y = 0 sees the local slope of the table, λ0 = 0.111
   (S1002 on UIC60 1:40 has two-point contact within ±0.2 mm of the centre); the 15 mm
   deviation drives the wheelsets to amplitudes where the harmonic conicity is 0.37 (1 mm),
@@ -122,6 +126,10 @@ PAPER_SPEEDS = (100.0, 109.0)
 RUN_AFTER, BISECTION_RUN_AFTER = 80.0, 50.0
 #: integration of the half-sine runs (the coach's own settings, models/ice1_coach.py)
 SIMULATION = dict(formulation="ggl", rtol=1e-5, atol=1e-7, keep_jacobian=True)
+#: wheelset lateral displacement on the track [m] past which a run has climbed the flange:
+#: the end of the contact table (ice1_coach.contact_table), where the contact angle of
+#: S1002 on UIC60 1:40 is down to 39° from its 70° at 6.4 mm; such a run counts as unstable
+FLANGE_CLIMB = 0.012
 #: a root with a damped frequency below this [Hz] is real (not an oscillation)
 MIN_FREQUENCY = 1e-3
 #: the paper: stable at 360 km/h, unstable at 392 km/h (§5.3.4); base critical speed "in the
@@ -271,7 +279,7 @@ def half_sine(case, V, runs, *, rerun=False, keep_trace=False, distance=RUN_AFTE
     key = f"{case}@{V:.3f}" + ("" if distance == RUN_AFTER else f"/{distance:g}m")
     fp = fingerprint(case)
     if (key in runs and not rerun and runs[key].get("fingerprint") == fp
-            and (not keep_trace or "t" in runs[key])):
+            and "flange_climb" in runs[key] and (not keep_trace or "t" in runs[key])):
         return runs[key]
     dev = alignment_deviation(ice1_coach.DEVIATION_START)
     end = _deviation_end(dev)
@@ -282,7 +290,12 @@ def half_sine(case, V, runs, *, rerun=False, keep_trace=False, distance=RUN_AFTE
     names = [c for c in res.names() if c.endswith(ANGLE_OF_ATTACK)]
     decays = {c: decay(res.t, res.channel(c), end / V) for c in names}
     worst = max(decays, key=lambda c: decays[c].rate)
-    out = {"speed_m_s": V, "stable": bool(decays[worst].rate < 0),
+    after = res.t > end / V   # the rails back on the track centre line for every wheelset
+    lateral = max(float(np.abs(res.channel(c)[after]).max()) for c in res.names()
+                  if c.endswith("/lateral_displacement"))
+    climb = lateral > FLANGE_CLIMB
+    out = {"speed_m_s": V, "stable": bool(decays[worst].rate < 0 and not climb),
+           "flange_climb": bool(climb), "max_lateral_m": lateral,
            "rate": float(decays[worst].rate), "channel": worst,
            "frequency_hz": float(decays[worst].frequency),
            "rates": {c: float(d.rate) for c, d in decays.items()},
@@ -293,7 +306,8 @@ def half_sine(case, V, runs, *, rerun=False, keep_trace=False, distance=RUN_AFTE
         out["t_deviation_end"] = end / V
     runs[key] = out
     _save(runs, OUT / "runs.json")
-    print(f"  {case} at {V:.2f} m/s: σ = {out['rate']:+.3g}/s ({worst}), "
+    print(f"  {case} at {V:.2f} m/s: σ = {out['rate']:+.3g}/s ({worst}), max lateral "
+          f"{1e3 * lateral:.1f} mm{' (flange climb)' if climb else ''}, "
           f"{out['wall_s']:.0f} s wall", flush=True)
     return out
 
@@ -400,7 +414,8 @@ def _result(linear, figs, nonlinear):
         "critical_speed_nonlinear_kmh": nonlinear["elastomers"]["critical_speed_kmh"],
         "critical_speed_linear_kmh": lin_e["critical_speed_kmh"],
         "half_sine": {k: {"stable": r["stable"], "rate": r["rate"], "channel": r["channel"],
-                          "frequency_hz": r["frequency_hz"]} for k, r in figs.items()},
+                          "frequency_hz": r["frequency_hz"], "flange_climb": r["flange_climb"],
+                          "max_lateral_m": r["max_lateral_m"]} for k, r in figs.items()},
         "adaptation_1": a1,
         "adaptation_2": a2,
         "linear": linear,

@@ -85,6 +85,18 @@ def test_elastomer_coach_is_stable_at_the_papers_stable_speed():
     assert _hunting_damping(dict(p, **ice1_coach.FIG19_AS_PRINTED), 100.0) < -0.05
 
 
+def test_flange_climb_is_past_the_flanges_steepest_point():
+    """A half-sine run counts as a flange climb when a wheelset is more than FLANGE_CLIMB off
+    the track centre after the deviation: the end of the coach's contact table, past the
+    steepest point of the S1002 flange (its flank is 70°, EN 13715): the table's contact
+    angle peaks above 65° within 9 mm and has fallen below 45° at FLANGE_CLIMB."""
+    tab = ice1_coach.contact_table()
+    assert tab.y[-1] == pytest.approx(ice1_stability.FLANGE_CLIMB)
+    angle = np.degrees(tab.delta_left)
+    assert angle[tab.y <= 0.009].max() > 65.0
+    assert angle[-1] < 45.0
+
+
 def test_cache_is_keyed_by_the_model(monkeypatch, tmp_path):
     """A cached result is reused only for the same case, parameters and model code: the
     fingerprint changes with a parameter of ice1_coach.PARAMETERS and with the code of a
