@@ -129,7 +129,7 @@ PARAMETERS = dict(
     secondary_c=(6.0e5, 3.5e5, 3.5e5), secondary_d=(500.0, 2.0e4, 2.0e4),
     pivot_c=35e6, pivot_d=4e6,                # item 10 [N m/rad, N m s/rad]
     lateral_clearance=0.0125,                 # §5.1/§5.2: ±12.5 mm
-    # §5.2 adaptation 1
+    # §5.2 (both adaptations: properties of the coach, module docstring)
     coil_shear=25000.0, longitudinal_damping=260000.0,
     # Fig. 19 (adaptation 2): elastomeric primary spring (no damping but the vertical damper,
     # §6.2.3), trailing-arm bushing (damping from the elastomer's loss factor: the docstring)

@@ -48,10 +48,11 @@ Measured (S1002/UIC60 1:40, linearized at y = 0; figures in result.json):
   lightly damped wheelset guidance, is thrown across: 22 mm off the centre line 0.1 s after
   the deviation, past the flange's steepest point (70° at 6.4 mm; 39° at 12 mm, the end of
   the contact table, FLANGE_CLIMB), and derails (120 mm at 0.45 s) at 360 km/h; at
-  288 km/h it flanges repeatedly (12.1 mm, 20 mrad, wheel lift); at 252 and 216 km/h it
-  recovers (30 m after the deviation: 0.9 and 0.6 mm, 0.6 and 0.5 mrad, decaying). So in
-  this model the paper's test is decided by the flange impact after the deviation, not by
-  the decay of hunting: the default's limit lies between 252 and 288 km/h, well below its
+  288 km/h it flanges repeatedly (12.1 mm, 20 mrad, wheel lift); at 270, 252 and 216 km/h
+  it recovers (30 m after the deviation: 0.8, 0.9 and 0.6 mm, 0.6, 0.6 and 0.5 mrad,
+  decaying). So in this model the paper's test is decided by the flange impact after the
+  deviation, not by the decay of hunting: the default's limit lies between 270 and 288
+  km/h, well below its
   linear 427 km/h (the bisection to NONLINEAR_TOL is pending: ~10 runs of 3–9 min on the
   shared machine). The paper's UM model passes 100 m/s "not enough to
   disturb the system from its balanced state": its contact (flange, contact damping) or
