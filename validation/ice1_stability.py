@@ -5,9 +5,11 @@ adaptation-1 changes (the paper's Fig. 14 against Fig. 17).
 - Half-sine test (§5.3.4, adaptation 2, "elastomers"): the coach runs over a half-sine lateral
   deviation of both rails, 20 m wavelength and 15 mm amplitude (wheelrail.stability), at
   100 m/s (stable in the paper) and 109 m/s (unstable); the growth rate σ [1/s] of the angle
-  of attack of each wheelset after the deviation decides (σ < 0: stable). The nonlinear
-  critical speed is bisected between a stable and an unstable speed to ``NONLINEAR_TOL`` and
-  interpolated in σ. Fig. 24 (angle of attack of the four wheelsets at the two speeds) as a PNG.
+  of attack of each wheelset after the deviation decides (σ < 0: stable; a run whose
+  wheelset leaves the contact table, FLANGE_CLIMB, has climbed the flange and is unstable).
+  The nonlinear critical speed is bisected between a stable and an unstable speed to
+  ``NONLINEAR_TOL`` and interpolated in σ. Fig. 24 (angle of attack of the four wheelsets at
+  the two speeds) as a PNG.
 - Linear critical speed: the steady running on perfect track linearized at the speeds of
   ``GRID`` (wheelrail.stability.steady_linearization), the roots tracked by MAC
   (fmbs.linear.stability.root_locus), the first crossing of an oscillatory mode's damping
@@ -27,19 +29,34 @@ Measured (S1002/UIC60 1:40, linearized at y = 0; figures in result.json):
   dampers make the difference: the bogie's yaw damping (§5.2) is d_p = 4e6 N m s/rad in
   series with 2 a² d_x, a = 1.23 m: 1.5 kN m s/rad with d_x = 500 N s/m, 657 kN m s/rad with
   260 kN s/m; 25 kN/m of coil shear beside the 0.35 MN/m beyond the clearance barely counts.
-- Adaptation 2, linear: 160 km/h (rear bogie lateral hunting, frames and wheelsets, 2.9 Hz,
-  between Klingel's rigid-bogie 2.1 Hz and wheelset 4.0 Hz: a soft wheelset guidance). The
-  half-sine runs end in a limit cycle of ~2.5 mrad angle of attack at both 360 km/h (σ =
-  +0.86/s, 5.9 Hz) and 392 km/h (+0.37/s, 6.5 Hz): unstable at both, where the paper is
-  stable at 360 km/h. Nonlinear critical speed by bisection: 163 km/h (stable at 158,
-  unstable at 163 km/h: σ = −0.027 and +0.0009/s, 3.0 Hz), the linear one's 160 km/h within
-  the bracket: no subcritical gap at this resolution. The trailing arms guide each axlebox
-  by 3.5e6 + 5e6 N/m longitudinally (Fig. 19, items 1 and 12) against 5.2e7 N/m in
-  adaptation 1, a sixth of the wheelset yaw stiffness; the 260 kN s/m dampers of adaptation
-  1 raise it only to 176 km/h (case "elastomers_damped"), so the guidance, not the yaw
-  damping, sets it. The paper's UM model has more than Fig. 19 shows (70 DoF against our 52)
-  and geometry the paper does not give (spring and damper spacings, heights, arm length:
-  assumed, models/ice1_coach.py).
+- Adaptation 2, linear (the readings of Fig. 19: models/ice1_coach.py, "Data choices"):
+  the default ("elastomers": bushing damping of a rubber of loss factor 0.1, the primary
+  spring undamped but vertically as §6.2.3 says, the §5.2 yaw dampers) 427 km/h (bogie
+  lateral hunting, frames and wheelsets, 6.7 Hz), above the paper's 360 (stable) – 392
+  (unstable) km/h, which are nonlinear. Fig. 19 as printed ("elastomers_fig19": the
+  bushing's C^tArm = 1e6 N s/m viscous, d_xx = d_yy = 6e4 N s/m in the spring, the 500 N
+  s/m secondary dampers of item 5) 160 km/h (rear bogie hunting, 2.9 Hz); with the §5.2
+  dampers only 176 km/h ("elastomers_fig19_dampers"): the viscous bushing (c ω/k = 7.5 at
+  6 Hz, no elastomer) ties the wheelsets' lateral and yaw motion to the frames and no yaw
+  damping saves it. The default without the §5.2 dampers ("elastomers_no_dampers") 289 km/h:
+  the soft guidance (yaw stiffness of the wheelset in the frame 1.92e7 N m/rad against
+  1.04e8 in adaptation 1) needs the yaw damping of the bogie, as adaptation 1 does less.
+- Adaptation 2, half-sine: the 15 mm, 20 m deviation at 100 m/s moves the rails 15 mm
+  sideways in 50 ms (14.8 m/s²); both readings hit the flange (normal forces of 1.5–3.5 MN
+  in the elastic contact). Fig. 19 as printed then settles on a 6–7 mm, 2.2 mrad limit
+  cycle on the flange (σ = +0.86/s at 360 km/h, +0.37/s at 392 km/h). The default, with its
+  lightly damped wheelset guidance, is thrown across: 22 mm off the centre line 0.1 s after
+  the deviation, past the flange's steepest point (70° at 6.4 mm; 39° at 12 mm, the end of
+  the contact table, FLANGE_CLIMB), and derails (120 mm at 0.45 s) at 360 km/h; at
+  288 km/h it flanges repeatedly (12.1 mm, 20 mrad, wheel lift); at 270, 252 and 216 km/h
+  it recovers (30 m after the deviation: 0.8, 0.9 and 0.6 mm, 0.6, 0.6 and 0.5 mrad,
+  decaying). So in this model the paper's test is decided by the flange impact after the
+  deviation, not by the decay of hunting: the default's limit lies between 270 and 288
+  km/h, well below its
+  linear 427 km/h (the bisection to NONLINEAR_TOL is pending: ~10 runs of 3–9 min on the
+  shared machine). The paper's UM model passes 100 m/s "not enough to
+  disturb the system from its balanced state": its contact (flange, contact damping) or
+  its wheelset guidance keeps the leading wheelset off the flange tip.
 - Conicity: the linearization at y = 0 sees the local slope of the table, λ0 = 0.111
   (S1002 on UIC60 1:40 has two-point contact within ±0.2 mm of the centre); the 15 mm
   deviation drives the wheelsets to amplitudes where the harmonic conicity is 0.37 (1 mm),
@@ -60,6 +77,9 @@ Results go to out/validation/ice1_stability/result.json; the linear results of e
 """
 
 import argparse
+import ast
+import hashlib
+import inspect
 import json
 import time
 from pathlib import Path
@@ -89,8 +109,11 @@ CASES = {
     "base": ("bearings", dict(coil_shear=0.0, longitudinal_damping=500.0)),
     "coil_shear_only": ("bearings", dict(longitudinal_damping=500.0)),
     "damping_only": ("bearings", dict(coil_shear=0.0)),
-    # a sensitivity: adaptation 2 with the 260 kN s/m longitudinal dampers of adaptation 1
-    "elastomers_damped": ("elastomers", dict(secondary_d=(260000.0, 2.0e4, 2.0e4))),
+    # adaptation 2: Fig. 19 as printed (the former default), and each of its two changes
+    "elastomers_fig19": ("elastomers", ice1_coach.FIG19_AS_PRINTED),
+    "elastomers_fig19_dampers": ("elastomers", dict(ice1_coach.FIG19_AS_PRINTED,
+                                                    longitudinal_damping=260000.0)),
+    "elastomers_no_dampers": ("elastomers", dict(longitudinal_damping=500.0)),
 }
 #: speeds of the root locus [m/s] (72–540 km/h)
 GRID = np.arange(20.0, 151.0, 10.0)
@@ -104,6 +127,10 @@ PAPER_SPEEDS = (100.0, 109.0)
 RUN_AFTER, BISECTION_RUN_AFTER = 80.0, 50.0
 #: integration of the half-sine runs (the coach's own settings, models/ice1_coach.py)
 SIMULATION = dict(formulation="ggl", rtol=1e-5, atol=1e-7, keep_jacobian=True)
+#: wheelset lateral displacement on the track [m] past which a run has climbed the flange:
+#: the end of the contact table (ice1_coach.contact_table), where the contact angle of
+#: S1002 on UIC60 1:40 is down to 39° from its 70° at 6.4 mm; such a run counts as unstable
+FLANGE_CLIMB = 0.012
 #: a root with a damped frequency below this [Hz] is real (not an oscillation)
 MIN_FREQUENCY = 1e-3
 #: the paper: stable at 360 km/h, unstable at 392 km/h (§5.3.4); base critical speed "in the
@@ -114,6 +141,31 @@ PAPER = {"stable_kmh": 360.0, "unstable_kmh": 392.0, "base_kmh": 300.0}
 def _build(case):
     adaptation, changes = CASES[case]
     return ice1_coach.stability_build(adaptation, dict(ice1_coach.PARAMETERS, **changes))
+
+
+def _code_digest(module):
+    """sha256 of ``module``'s code without its docstrings and comments (its AST): edits of
+    the text leave the cache valid, edits of the code do not."""
+    tree = ast.parse(inspect.getsource(module))
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if (isinstance(body, list) and body and isinstance(body[0], ast.Expr)
+                and isinstance(body[0].value, ast.Constant)
+                and isinstance(body[0].value.value, str)):
+            node.body = body[1:] or [ast.Pass()]
+    return hashlib.sha256(ast.dump(tree).encode()).hexdigest()
+
+
+def fingerprint(case):
+    """The key of ``case``'s cached results: its adaptation and parameters
+    (ice1_coach.PARAMETERS with its changes), the code of models/ice1_coach.py and the
+    settings of the runs here; a cached result with another fingerprint is recomputed."""
+    adaptation, changes = CASES[case]
+    p = dict(ice1_coach.PARAMETERS, **changes)
+    settings = (adaptation, sorted((k, repr(v)) for k, v in p.items()),
+                _code_digest(ice1_coach), list(GRID), LINEAR_TOL, sorted(SIMULATION.items()),
+                OUTPUT_STEP, ice1_coach.DEVIATION_START)
+    return hashlib.sha256(repr(settings).encode()).hexdigest()[:16]
 
 
 # ---------------------------------------------------------------- linear
@@ -186,6 +238,7 @@ def linear_part(case, png=None):
         axes[0].set_xlim(-40.0, 15.0)   # the hunting and carbody modes
         axes[0].set_ylim(0.0, 12.0)
         fig.tight_layout()
+        png.parent.mkdir(parents=True, exist_ok=True)
         with replaced_atomically(png) as tmp:
             fig.savefig(tmp, format="png")
     zeta, col = _least_oscillatory(rl.damping, rl.frequency)
@@ -214,6 +267,7 @@ def linear_part(case, png=None):
         out.update(critical_speed_kmh=float(3.6 * v), bracket_kmh=[3.6 * lo, 3.6 * hi],
                    frequency_hz=float(f_hi), mode=desc)
     out["wall_s"] = time.perf_counter() - t0
+    out["fingerprint"] = fingerprint(case)
     return out
 
 
@@ -224,7 +278,9 @@ def half_sine(case, V, runs, *, rerun=False, keep_trace=False, distance=RUN_AFTE
     {"stable", "rate", "channel", "frequency_hz", "wall_s"} (+ "t", "psi" when
     ``keep_trace``), from ``runs`` (the cache) unless ``rerun``."""
     key = f"{case}@{V:.3f}" + ("" if distance == RUN_AFTER else f"/{distance:g}m")
-    if key in runs and not rerun and (not keep_trace or "t" in runs[key]):
+    fp = fingerprint(case)
+    if (key in runs and not rerun and runs[key].get("fingerprint") == fp
+            and "flange_climb" in runs[key] and (not keep_trace or "t" in runs[key])):
         return runs[key]
     dev = alignment_deviation(ice1_coach.DEVIATION_START)
     end = _deviation_end(dev)
@@ -235,18 +291,24 @@ def half_sine(case, V, runs, *, rerun=False, keep_trace=False, distance=RUN_AFTE
     names = [c for c in res.names() if c.endswith(ANGLE_OF_ATTACK)]
     decays = {c: decay(res.t, res.channel(c), end / V) for c in names}
     worst = max(decays, key=lambda c: decays[c].rate)
-    out = {"speed_m_s": V, "stable": bool(decays[worst].rate < 0),
+    after = res.t > end / V   # the rails back on the track centre line for every wheelset
+    lateral = max(float(np.abs(res.channel(c)[after]).max()) for c in res.names()
+                  if c.endswith("/lateral_displacement"))
+    climb = lateral > FLANGE_CLIMB
+    out = {"speed_m_s": V, "stable": bool(decays[worst].rate < 0 and not climb),
+           "flange_climb": bool(climb), "max_lateral_m": lateral,
            "rate": float(decays[worst].rate), "channel": worst,
            "frequency_hz": float(decays[worst].frequency),
            "rates": {c: float(d.rate) for c, d in decays.items()},
-           "wall_s": time.perf_counter() - t0}
+           "wall_s": time.perf_counter() - t0, "fingerprint": fp}
     if keep_trace:
         out["t"] = [float(x) for x in res.t]
         out["psi"] = {c: [float(x) for x in res.channel(c)] for c in names}
         out["t_deviation_end"] = end / V
     runs[key] = out
     _save(runs, OUT / "runs.json")
-    print(f"  {case} at {V:.2f} m/s: σ = {out['rate']:+.3g}/s ({worst}), "
+    print(f"  {case} at {V:.2f} m/s: σ = {out['rate']:+.3g}/s ({worst}), max lateral "
+          f"{1e3 * lateral:.1f} mm{' (flange climb)' if climb else ''}, "
           f"{out['wall_s']:.0f} s wall", flush=True)
     return out
 
@@ -343,14 +405,20 @@ def _result(linear, figs, nonlinear):
                  "nonlinear_kmh": nonlinear.get(case, {}).get("critical_speed_kmh"),
                  "mode": linear[case]["mode"]} for case in CASES
           if CASES[case][0] == "bearings"}
+    a2 = {case: {"linear_kmh": linear[case]["critical_speed_kmh"],
+                 "nonlinear_kmh": nonlinear.get(case, {}).get("critical_speed_kmh"),
+                 "mode": linear[case]["mode"]} for case in CASES
+          if CASES[case][0] == "elastomers"}
     lin_e = linear["elastomers"]
     ref = kinematic_reference(lin_e["bracket_kmh"][1] / 3.6) if lin_e.get("bracket_kmh") else {}
     return {
         "critical_speed_nonlinear_kmh": nonlinear["elastomers"]["critical_speed_kmh"],
         "critical_speed_linear_kmh": lin_e["critical_speed_kmh"],
         "half_sine": {k: {"stable": r["stable"], "rate": r["rate"], "channel": r["channel"],
-                          "frequency_hz": r["frequency_hz"]} for k, r in figs.items()},
+                          "frequency_hz": r["frequency_hz"], "flange_climb": r["flange_climb"],
+                          "max_lateral_m": r["max_lateral_m"]} for k, r in figs.items()},
         "adaptation_1": a1,
+        "adaptation_2": a2,
         "linear": linear,
         "nonlinear": nonlinear,
         "kinematic_reference": ref,
@@ -367,9 +435,10 @@ def run(rerun=False, nonlinear_adaptation_1=False):
     linear_path = OUT / "linear.json"
     linear = (json.loads(linear_path.read_text()) if linear_path.exists() and not rerun
               else {})
+    linear = {c: v for c, v in linear.items() if c in CASES}
     t0 = time.perf_counter()
     for case in CASES:
-        if case in linear:
+        if linear.get(case, {}).get("fingerprint") == fingerprint(case):
             continue
         png = OUT / f"root_locus_{case}.png" if case in ("elastomers", "adapted") else None
         linear[case] = linear_part(case, png)
@@ -418,6 +487,10 @@ def main(argv=None):
           f"{PAPER['stable_kmh']:.0f}–{PAPER['unstable_kmh']:.0f})")
     le = r["linear"]["elastomers"]
     print(f"  linear critical speed {kmh(r['critical_speed_linear_kmh'])} km/h: {le['mode']}")
+    print("adaptation 2 readings (module docstring)")
+    for case, v in r["adaptation_2"].items():
+        print(f"  {case:24s} linear {kmh(v['linear_kmh'])} km/h, nonlinear "
+              f"{kmh(v['nonlinear_kmh'])} km/h: {v['mode']}")
     print("adaptation 1 (bearings), §5.2 (paper: base near 300 km/h, higher adapted)")
     for case, v in r["adaptation_1"].items():
         print(f"  {case:16s} linear {kmh(v['linear_kmh'])} km/h, nonlinear "
