@@ -15,6 +15,8 @@ rejected); ``fmbs durability`` 23 s wall, 7 s CPU. The 2-minute target of issue 
 the coach's integrator speed-up (another branch) and less compilation.
 """
 
+import numpy as np
+
 from models import ice1_coach as coach
 
 T_END = 1.0   # [s] 83 m at 300 km/h
@@ -36,3 +38,59 @@ SIMULATION = dict(coach.SIMULATION, t_end=T_END, dt_out=0.002,
                   plot=[["body/car_body/modal_coordinates:eta1"],
                         ["force/primary_11l/wrench:fz", "force/primary_11r/wrench:fz"],
                         "force/contact_11/lateral_displacement"])
+
+
+#: the covariance condition's defaults: GEARBODIES D4.2 Table 6 class 3 (300 km/h), ERRI B176
+LINEAR_SPEED_KMH = 300.0
+LINEAR_LEVEL = "low"
+#: [m] the shortest wavelength of the rails, as in the runs (ice1_coach.irregular_rails: 3–70
+#: m): the Lyapunov route's transport delays are accurate up to 2π V / 3 m (28 Hz at 300 km/h)
+LINEAR_WAVELENGTH = 3.0
+#: fixed-point tolerance of the harmonic balance (relative RMS of the contacts' lateral motion)
+LINEAR_TOL = 1e-3
+
+
+def rail_excitation(speed_kmh=LINEAR_SPEED_KMH, level=LINEAR_LEVEL):
+    """ERRI B176 rails (vertical level, alignment, cross level, gauge; ``level`` "low" or
+    "high") under the four wheelsets of a coach built with ``rails="inputs"``, each wheelset
+    delayed by its distance behind the leading one, at ``speed_kmh`` [km/h]."""
+    from fmbs.linear import spectra
+    from fmbs.linear.excitation import rail_excitation as excite
+    from wheelrail import irregularities as irr
+
+    psds = {c: spectra.rational_psd(irr.erri_b176(c, level)) for c in irr.COMPONENTS}
+    offsets = coach.wheelset_offsets()
+    wheelsets = [(offsets[0][1] - x, dict(zip(coach.RAIL_NAMES, coach.rail_inputs(name))))
+                 for name, x in offsets]
+    return excite(psds, wheelsets, speed_kmh / 3.6, shortest_wavelength=LINEAR_WAVELENGTH)
+
+
+def linear_condition(speed_kmh=LINEAR_SPEED_KMH, level=LINEAR_LEVEL):
+    """(LinearSystem, Excitation) of the covariance condition of ``fmbs durability``: the
+    flexible coach (adaptation 1, the sleeper track) in steady motion on straight track at
+    ``speed_kmh`` [km/h] (``ice1_coach.stability_build``: the drawbar holds the speed),
+    linearized with the rails as inputs and the carbody's load outputs
+    (fmbs.stress.linear_loads.body_load_outputs), each wheel–rail contact by the Gaussian
+    describing function of its geometry at the RMS of the wheelset's lateral displacement
+    relative to the rails (the harmonic balance of Dietz et al. §4, fmbs.linear.statistical),
+    under :func:`rail_excitation` (the Padé delays of the Lyapunov route accurate to its
+    bandwidth)."""
+    from fmbs.linear.statistical import statistical_linearization
+    from fmbs.linear.steady import steady_state
+    from fmbs.stress.linear_loads import body_load_outputs
+
+    if not (isinstance(speed_kmh, (int, float)) and np.isfinite(speed_kmh) and speed_kmh > 0):
+        raise ValueError(f"linear_condition: `speed_kmh` must be positive [km/h], got "
+                         f"{speed_kmh!r}.")
+    V = speed_kmh / 3.6
+    build = coach.stability_build("bearings", track="flexible", carbody="flexible")
+    s = build(V, "inputs", 1.0).finalize()
+    steady = steady_state(s, s.q0, s.v0)
+    ex = rail_excitation(speed_kmh, level)
+    amplitudes = {f"contact_{n}": {f"force/contact_{n}/lateral_displacement": 1.0,
+                                   f"y_left_{n}": -0.5, f"y_right_{n}": -0.5}
+                  for n, _ in coach.wheelset_offsets()}
+    sl = statistical_linearization(
+        s, steady.q, steady.v, ex, amplitudes, outputs=body_load_outputs("car_body"),
+        tol=LINEAR_TOL)
+    return sl.linear, ex

@@ -104,6 +104,8 @@ G = 9.81
 ADAPTATIONS = ("bearings", "elastomers")
 TRACKS = ("flexible", "rigid")
 CARBODIES = ("rigid", "flexible")
+#: the rail irregularities under a wheelset, as the contact element takes them [m]
+RAIL_NAMES = ("z_left", "z_right", "y_left", "y_right")
 
 #: loss factor tan δ of the trailing-arm bushing's elastomer (natural rubber of suspension
 #: parts: 0.05–0.2; assumed) and the frequency [Hz] at which its hysteresis is matched by a
@@ -289,9 +291,11 @@ def build_model(adaptation="bearings", *, scenario_number=3, track="flexible", t
 
     By default the track, speed and irregularities are those of ``scenario(scenario_number)``
     (``short`` for the tests' cut curves); ``track_geometry`` (a Track), ``speed`` [m/s] and
-    ``rails`` (an IrregularityProfile along the track coordinate, or None for perfect rails)
-    override them. The car centre starts at the track coordinate ``start`` [m] on the first
-    (straight) section; ``t_end`` [s] lays out the track frames (default: the scenario's).
+    ``rails`` (an IrregularityProfile along the track coordinate, None for perfect rails, or
+    "inputs": the rails of each wheelset as four model inputs, :func:`rail_inputs`, zero in
+    a run, the excitation of a linearization) override them. The car centre starts at the
+    track coordinate ``start`` [m] on the first (straight) section; ``t_end`` [s] lays out
+    the track frames (default: the scenario's).
     ``carbody``: "rigid" or "flexible" (:func:`carbody_data`, the model is then named
     ``ice1_coach_<adaptation>_flexible``)."""
     _check(adaptation, track, carbody)
@@ -301,6 +305,9 @@ def build_model(adaptation="bearings", *, scenario_number=3, track="flexible", t
     if not (np.isfinite(V) and V > 0):
         raise ValueError(f"`speed` must be positive [m/s], got {speed!r}.")
     t_run = sc.t_end if t_end is None else float(t_end)
+    if isinstance(rails, str) and rails != "inputs":
+        raise ValueError(f"`rails` must be an IrregularityProfile, None or 'inputs', got "
+                         f"{rails!r}.")
     if rails is None and track_geometry is None and speed is None:
         rails = irregular_rails(tr.length, sc.seed)
     tab = contact_table() if table is None else table
@@ -455,10 +462,24 @@ def _wheelset(m, name, x, V, p, adaptation, track, tr, t_run, tab, rails):
                     spin_axis="y", position=(x, 0, r0 + z_static - sink),
                     velocity=(V, 0, 0), angular_velocity=(0, V / r_roll, 0))
     c = ws.add_marker("c")
+    if isinstance(rails, str):   # "inputs" (build_model checks): zero inputs, linearizable
+        names = rail_inputs(name)
+        for n in names:
+            m.add_input(n, 0.0)
+        params = contact.pack_table(tab, mu=p["mu"], damping=1e5, track_frame=motion)
+        contact_channels.add_contact(m, f"contact_{name}", track_marker, c, params,
+                                     rail_inputs=names)
+        return ws
     params = contact.pack_table(tab, mu=p["mu"], damping=1e5, irregularities=rails,
                                 track_frame=motion)
     contact_channels.add_contact(m, f"contact_{name}", track_marker, c, params)
     return ws
+
+
+def rail_inputs(name):
+    """The names of the model inputs z_left, z_right, y_left, y_right [m] of the rails under
+    wheelset ``name`` ("11" … "22") of a model built with ``rails="inputs"``."""
+    return tuple(f"{n}_{name}" for n in RAIL_NAMES)
 
 
 def _sleeper(m, name, frame, x, V, p, wheel):
@@ -525,15 +546,19 @@ DEVIATION_START = 25.0
 DRAWBAR = (1e6, 1e5)
 
 
-def stability_build(adaptation, p=PARAMETERS, track="rigid"):
+def stability_build(adaptation, p=PARAMETERS, track="rigid", carbody="rigid"):
     """The ``build(speed, irregularities, t_end)`` of ``wheelrail.stability`` for the coach
     in ``adaptation`` with the parameters ``p``: straight track, the ``IrregularityProfile``
     given as the rails (None: perfect rails), the trailing wheelset at track coordinate 0
     (so every wheelset has passed a deviation that ends at s once the trailing track frame
-    has: ``run_over_deviation(build, V, start=DEVIATION_START)``)."""
-    _check(adaptation, track)
+    has: ``run_over_deviation(build, V, start=DEVIATION_START)``); "inputs" as the rails:
+    the rails as model inputs (:func:`build_model`), for a linearization. ``carbody`` as in
+    :func:`build_model`."""
+    _check(adaptation, track, carbody)
     table = contact_table()
-    start = p["bogie_half_distance"] + p["wheelbase_half"]
+    # the trailing wheelset at s = 0 (1 cm on: a flexible carbody's static deflection moves
+    # the bogies' pivots by a fraction of a mm along x)
+    start = p["bogie_half_distance"] + p["wheelbase_half"] + (0.01 if carbody != "rigid" else 0)
 
     def build(speed, irregularities, t_end):
         V = float(speed)
@@ -542,12 +567,19 @@ def stability_build(adaptation, p=PARAMETERS, track="rigid"):
         length = 2 * start + V * (float(t_end) + 1.0) + 10.0
         m = build_model(adaptation, track=track, t_end=t_end, speed=V, rails=irregularities,
                         track_geometry=Track([Straight(length)]), p=p, table=table,
-                        start=start)
+                        start=start, carbody=carbody)
         # the drawbar: holds the car body at the leading track frame's speed against the
-        # rolling resistance, so that a steady motion exists (longitudinal only)
-        lead = m.body("track_11").add_marker("drawbar", (-start, 0.0, p["z_body"]))
-        m.add_bushing("drawbar", lead, m.body("car_body").add_marker("drawbar"),
-                      stiffness=(DRAWBAR[0], 0, 0, 0, 0, 0), damping=(DRAWBAR[1], 0, 0, 0, 0, 0))
+        # rolling resistance, so that a steady motion exists (longitudinal only); on the
+        # flexible carbody it pulls at the front pivot (a node), above the leading bogie
+        if carbody == "rigid":
+            lead = m.body("track_11").add_marker("drawbar", (-start, 0.0, p["z_body"]))
+            car = m.body("car_body").add_marker("drawbar")
+        else:
+            lead = m.body("track_11").add_marker(
+                "drawbar", (-p["wheelbase_half"], 0.0, p["z_pivot"] - p["r0"]))
+            car = m.body("car_body").marker("pivot_1")
+        m.add_bushing("drawbar", lead, car, stiffness=(DRAWBAR[0], 0, 0, 0, 0, 0),
+                      damping=(DRAWBAR[1], 0, 0, 0, 0, 0))
         return m
 
     return build

@@ -230,14 +230,28 @@ def _shift_invert(Kf, Mf, k, sigma, lu=None):
     return spla.eigsh(Kf, k=k, M=Mf, sigma=sigma, which="LM", OPinv=op, v0=v0)
 
 
+#: relative band within which entries of a mode count as its largest (a symmetric structure's
+#: antisymmetric modes have pairs of equal magnitude and opposite sign, equal to round-off)
+LEADING_TOL = 1e-6
+
+
+def leading_entries(shapes):
+    """Row index per column of ``shapes`` (n, k): the first entry whose magnitude is within
+    LEADING_TOL of the column's largest. Unlike argmax it does not depend on round-off when
+    two entries are equal (mirror-image nodes of a symmetric model)."""
+    a = np.abs(np.asarray(shapes))
+    return np.argmax(a >= (1.0 - LEADING_TOL) * a.max(axis=0), axis=0)
+
+
 def mode_signs(shapes):
-    """±1 per column of ``shapes`` (n, k) that makes its largest-magnitude entry positive (the
-    first of equal ones): the sign convention of every mode fmbs computes, so that the same
-    model gives the same modal coordinates in every run (an eigensolver's sign is arbitrary)."""
+    """±1 per column of ``shapes`` (n, k) that makes its leading entry (:func:`leading_entries`,
+    the first of the largest-magnitude ones) positive: the sign convention of every mode fmbs
+    computes, so that the same model gives the same modal coordinates in every run (an
+    eigensolver's sign is arbitrary, and so is the order of equal entries by round-off)."""
     shapes = np.asarray(shapes)
     if shapes.size == 0:
         return np.ones(shapes.shape[-1])
-    top = shapes[np.argmax(np.abs(shapes), axis=0), np.arange(shapes.shape[1])]
+    top = shapes[leading_entries(shapes), np.arange(shapes.shape[1])]
     return np.where(top < 0.0, -1.0, 1.0)
 
 

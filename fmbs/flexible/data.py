@@ -49,6 +49,7 @@ import scipy.sparse.linalg as spla
 from ..fe import h5format
 from ..fe.craig_bampton import DEFAULT_DAMPING_BANDS, ReducedBody
 from ..fe.mesh import NODAL_DOFS
+from ..fe.modal import leading_entries
 
 __all__ = ["FlexibleBodyData", "ModalStresses", "invariant_matrix", "modal_stresses"]
 
@@ -443,13 +444,13 @@ class FlexibleBodyData:
     def signature(self) -> dict:
         """What identifies these modes in a run's info (fmbs.simulate writes it, and
         fmbs.stress.loads.BodyLoads.from_results checks it): the frequencies [Hz] and, per
-        mode, the DOF of its largest entry and that entry (the sign convention of
-        fe.modal.mode_signs makes it positive). A run's η read with other modes (another
+        mode, the DOF of its leading entry and that entry (fe.modal.leading_entries: the
+        first of the largest; the sign convention of fe.modal.mode_signs makes it positive). A run's η read with other modes (another
         reduction, a changed FE model) would give wrong stresses without an error."""
         if self.n_modes == 0:
             return {"frequencies": [], "probe_dofs": [], "probe_values": []}
         flat = self.mode_shapes.reshape(-1, self.n_modes)
-        dof = np.argmax(np.abs(flat), axis=0)
+        dof = leading_entries(flat)
         return {"frequencies": self.frequencies.tolist(), "probe_dofs": dof.tolist(),
                 "probe_values": flat[dof, np.arange(self.n_modes)].tolist()}
 

@@ -128,7 +128,8 @@ def covariance(ss, excitation, method="lyapunov", *, order=2, outputs=None, rtol
 
     ``rtol``: relative accuracy of the frequency route. ``pade_tol``: largest
     |P_N(iω) − e^(−iωτ)| of each Padé delay up to ``delay_bandwidth`` [rad/s] (default: the
-    largest |λ| of the poles of ``ss``); the orders chosen are in ``info["pade_orders"]``."""
+    excitation's ``bandwidth``, else the largest |λ| of the poles of ``ss``); the orders chosen
+    are in ``info["pade_orders"]``."""
     if not isinstance(ss, StateSpace):
         raise TypeError(f"covariance: `ss` must be a StateSpace, got {type(ss).__name__}.")
     if not isinstance(excitation, Excitation):
@@ -146,6 +147,8 @@ def covariance(ss, excitation, method="lyapunov", *, order=2, outputs=None, rtol
     if method == "frequency":
         P, info = _frequency(ss, bound, excitation.speed, order, rtol, poles, psd)
     elif method == "lyapunov":
+        if delay_bandwidth is None:
+            delay_bandwidth = excitation.bandwidth
         if delay_bandwidth is None:
             delay_bandwidth = float(np.abs(poles).max(initial=0.0))
         P, info = _lyapunov(ss, bound, excitation.speed, order, pade_tol, delay_bandwidth)

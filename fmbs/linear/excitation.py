@@ -86,12 +86,20 @@ def process(name, spectrum, drives):
 @dataclass(frozen=True)
 class Excitation:
     """Independent ``processes`` at ``speed`` V [m/s] (None for temporal spectra and no
-    transport distances)."""
+    transport distances); ``bandwidth`` [rad/s]: the band of interest of the excitation, up
+    to which the Lyapunov route's Padé delays are kept accurate (covariance.py; None: up to
+    the system's fastest pole)."""
 
     processes: tuple
     speed: float = None
+    bandwidth: float = None
 
     def __post_init__(self):
+        if self.bandwidth is not None and not (
+                isinstance(self.bandwidth, (int, float)) and np.isfinite(self.bandwidth)
+                and self.bandwidth > 0):
+            raise ValueError(f"excitation: `bandwidth` must be a positive angular frequency "
+                             f"[rad/s] or None, got {self.bandwidth!r}.")
         procs = tuple(self.processes)
         names = [p.name for p in procs]
         for p in procs:
@@ -126,12 +134,20 @@ class Excitation:
         return out
 
 
-def rail_excitation(psds, wheelsets, speed):
+def rail_excitation(psds, wheelsets, speed, *, shortest_wavelength=None):
     """Track irregularities of the components in ``psds`` (component → Spectrum, of
     'vertical', 'alignment', 'cross_level', 'gauge'; wheelrail's ERRI B176 or FRA through
     spectra.rational_psd) on ``wheelsets``: a list of (distance [m], {wheel input:
     model input name}) with wheel inputs 'z_left', 'z_right', 'y_left', 'y_right'
-    (RAIL_COMPONENTS gives the gains; a wheel input the model lacks is left out)."""
+    (RAIL_COMPONENTS gives the gains; a wheel input the model lacks is left out).
+    ``shortest_wavelength`` [m]: the excitation's bandwidth is 2π V / λ_min (None: none)."""
+    bandwidth = None
+    if shortest_wavelength is not None:
+        if not (isinstance(shortest_wavelength, (int, float)) and shortest_wavelength > 0
+                and np.isfinite(shortest_wavelength)):
+            raise ValueError(f"rail_excitation: `shortest_wavelength` must be positive [m], "
+                             f"got {shortest_wavelength!r}.")
+        bandwidth = 2 * np.pi * float(speed) / shortest_wavelength
     processes = []
     for comp, spec in psds.items():
         if comp not in RAIL_COMPONENTS:
@@ -146,7 +162,7 @@ def rail_excitation(psds, wheelsets, speed):
             drives += [(inputs[w], g, distance) for w, g in RAIL_COMPONENTS[comp] if w in inputs]
         if drives:
             processes.append(process(comp, spec, drives))
-    return Excitation(tuple(processes), speed)
+    return Excitation(tuple(processes), speed, bandwidth)
 
 
 def road_excitation(spectrum, axles, speed, *, track_width):

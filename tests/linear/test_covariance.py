@@ -122,6 +122,35 @@ def test_wheelbase_delay_against_the_exact_delayed_covariance():
     assert abs(ly.P[0, 0, 1] - ref[0, 1]) < 0.05 * effect
 
 
+
+def test_excitation_bandwidth_sets_the_pade_band():
+    """The half car of the wheelbase test under a rail excitation with ``shortest_wavelength``
+    λ = 3 m: its bandwidth is 2πV/λ, the Padé order is the one pade_order picks for that band
+    (the default band, the largest pole, gives another), and the covariance stays within
+    1e-5 of the exact delayed one (the response lies well below 2πV/λ)."""
+    from fmbs.linear.shaping import pade_order
+
+    ss, L = _half_car()
+    V = 30.0
+    psd = spectra.rational_psd(irr.erri_b176("vertical", "high"))
+    ex = rail_excitation({"vertical": psd}, [(0.0, {"z_left": "front"}),
+                                             (L, {"z_left": "rear"})], V,
+                         shortest_wavelength=3.0)
+    assert ex.bandwidth == pytest.approx(2 * np.pi * V / 3.0, rel=1e-15)
+    ly = covariance(ss, ex, "lyapunov", order=0)
+    N = list(ly.info["pade_orders"].values())[0]
+    assert N == pade_order(L / V, ex.bandwidth, 1e-3)
+    plain = Excitation(ex.processes, V)
+    assert list(covariance(ss, plain, "lyapunov", order=0).info["pade_orders"].values())[0] != N
+    num, den = psd.rational(V)
+    ref = _exact_delayed(ss, num, den, [1.0, 1.0], [0.0, L / V])
+    np.testing.assert_allclose(np.diag(ly.P[0]), np.diag(ref), rtol=1e-5)
+    with pytest.raises(ValueError, match="shortest_wavelength"):
+        rail_excitation({"vertical": psd}, [(0.0, {"z_left": "front"})], V,
+                        shortest_wavelength=0.0)
+    with pytest.raises(ValueError, match="bandwidth"):
+        Excitation(ex.processes, V, bandwidth=-1.0)
+
 def _low_pass(inputs, a=20.0):
     """Each input through a/(s + a); outputs: sum and difference of the first two states."""
     n = len(inputs)

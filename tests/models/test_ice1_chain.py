@@ -5,6 +5,7 @@ import tomllib
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from fmbs.simulate import simulate
 from fmbs.stress.durability import durability
@@ -34,3 +35,27 @@ def test_durability_config_runs_on_a_short_run(tmp_path):
     assert np.all(np.isfinite(D)) and np.all(D >= 0)
     assert np.all(np.asarray(res.mix.life_km) > 0)
     assert any((tmp_path / "report").glob("*.md")) or any((tmp_path / "report").glob("*.html"))
+
+
+def test_covariance_condition_inputs_and_excitation():
+    """The covariance condition's pieces (ice1_chain.linear_condition; the run itself, a
+    harmonic balance of about a minute, is in the durability example): the coach built with
+    the rails as inputs has the four rail inputs of each wheelset, and the ERRI excitation
+    drives each of them with the wheelset's delay behind the leading one (0, 2.5, 19, 21.5 m
+    at 200 km/h) and a bandwidth of 2πV/3 m."""
+    from models import ice1_coach as coach
+
+    s = coach.stability_build("bearings", track="flexible", carbody="flexible")(
+        200 / 3.6, "inputs", 0.1).finalize()
+    names = [n for w, _ in coach.wheelset_offsets() for n in coach.rail_inputs(w)]
+    assert set(names) <= set(s.input_names) and len(names) == 16
+    ex = ice1_chain.rail_excitation(200.0)
+    assert ex.bandwidth == pytest.approx(2 * np.pi * (200 / 3.6) / 3.0)
+    vertical = next(p for p in ex.processes if p.name == "vertical")
+    delays = {d.input: d.distance for d in vertical.drives}
+    for w, x in zip(("11", "12", "21", "22"), (0.0, 2.5, 19.0, 21.5)):
+        assert delays[f"z_left_{w}"] == pytest.approx(x, abs=1e-12)
+    with pytest.raises(ValueError, match="speed_kmh"):
+        ice1_chain.linear_condition(speed_kmh=-1.0)
+    with pytest.raises(ValueError, match="rails"):
+        coach.build_model(rails="input")
