@@ -31,6 +31,7 @@ from .forces.spring_damper import _spring_damper_jit
 from .forces.user import _user_jit
 from .joints.primitives import dense_rows, evaluate_rows, marker_states
 from .kernel_args import Layout, group_loader, pack
+from .kernel_linalg import solve
 from .rotations import quaternion_from_rotation_vector, quaternion_multiply, quaternion_rate_matrix
 from .timefn import _eval_table
 
@@ -480,7 +481,10 @@ def jacobian_jit(t, y, yp, cj, args, Jout):
     if ggl == 1:
         L = np.empty((nb, 4, 3))
         for b in range(nb):
-            L[b] = quaternion_rate_matrix(y[7 * b + 3:7 * b + 7])
+            Lb = quaternion_rate_matrix(y[7 * b + 3:7 * b + 7])
+            for k in range(4):  # element loops: see the zeroing of Jout above
+                for c2 in range(3):
+                    L[b, k, c2] = Lb[k, c2]
             for k in range(4):
                 Jout[7 * b + 3 + k, o_mue + b] = -y[7 * b + 3 + k]
         for rr in range(m):  # the row's bodies only: the other entries are zero
@@ -602,13 +606,13 @@ def project_jit(t, y, yp, args):
             if np.abs(phi).max() <= tol:
                 break
             G = dense_rows(G_blk, G_body, G_mod, keep, nv)
-            dx = -(G.T @ np.linalg.solve(G @ G.T, phi))
+            dx = -(G.T @ solve(G @ G.T, phi))
             apply_increment_jit(q, dx, nb, nq_rigid, nv_rigid)
         evaluate_system(t, q, v, lam_full, args)
         G = dense_rows(G_blk, G_body, G_mod, keep, nv)
         res = G @ v + phit_full[keep]
         Gm = G * inv_m
-        corr = inv_m * (G.T @ np.linalg.solve(Gm @ G.T, res))
+        corr = inv_m * (G.T @ solve(Gm @ G.T, res))
         for i in range(nv):
             v[i] -= corr[i]
     kinematic_rates(q, v, w_mask, spin_body, spin_axis, yp[:nq])

@@ -137,7 +137,8 @@ def _running_integral_jit(t, P, ht, hP, state, I, out):
         if count == 0:
             I[:] = 0.0
         elif t[j] == ht[nh - 1]:  # a repeated time: its later values
-            hP[nh - 1] = P[j]
+            for c in range(m):  # element loops: row assignments compile numba's shape
+                hP[nh - 1, c] = P[j, c]  # checks and their messages (2 s)
         else:
             h = t[j] - ht[nh - 1]
             first = nh - 1  # the history points in the stencil: back while the gaps fit
@@ -171,14 +172,16 @@ def _running_integral_jit(t, P, ht, hP, state, I, out):
             if nh == 3:
                 for i in range(2):
                     ht[i] = ht[i + 1]
-                    hP[i] = hP[i + 1]
+                    for c in range(m):
+                        hP[i, c] = hP[i + 1, c]
                 ht[2] = t[j]
-                hP[2] = P[j]
             else:
                 ht[nh] = t[j]
-                hP[nh] = P[j]
+            for c in range(m):
+                hP[min(nh, 2), c] = P[j, c]
             state[0] = count + 1
-        out[j] = I
+        for c in range(m):
+            out[j, c] = I[c]
 
 
 class RunningIntegral:

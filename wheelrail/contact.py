@@ -300,7 +300,7 @@ def with_inputs(params):
     return p
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _grid_index(u, n):
     """Cell i and fraction f of the grid coordinate u on n uniform points (clamped ends)."""
     i = int(np.floor(u))
@@ -311,7 +311,7 @@ def _grid_index(u, n):
     return i, u - i
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _lookup(p, y, k_col, sec):
     """Table column k_col at y: linear in y (clamped to the table range) and, between two
     track sections ``sec = (base0, base1, f)`` (``_section``), linear in s."""
@@ -327,7 +327,7 @@ def _lookup(p, y, k_col, sec):
     return v
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _lookup_c1(p, y, k_col, sec):
     """Table column k_col at y by cubic Hermite interpolation with central-difference slopes
     (Catmull–Rom; one-sided at the table ends): continuous with its first derivative, for
@@ -343,7 +343,7 @@ def _lookup_c1(p, y, k_col, sec):
     return v
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _lookup_monotone(p, y, k_col, sec):
     """Table column k_col at y by monotone cubic Hermite interpolation (Fritsch & Butland
     1984: node slopes the harmonic mean of the adjacent secants, zero at a local extremum;
@@ -362,14 +362,14 @@ def _lookup_monotone(p, y, k_col, sec):
     return v
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _butland_slope(d0, d1):
     if d0 * d1 <= 0.0:
         return 0.0
     return 2.0 * d0 * d1 / (d0 + d1)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _monotone(p, base, i, f, n, k_col):
     y0 = p[base + i * N_POINT + k_col]
     y1 = p[base + (i + 1) * N_POINT + k_col]
@@ -382,7 +382,7 @@ def _monotone(p, base, i, f, n, k_col):
             + (-2.0 * f3 + 3.0 * f2) * y1 + (f3 - f2) * m1)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _look(p, y, k_col, sec, rigid):
     """``_lookup_c1`` for the rigid contact (its gap's gradient is the constraint normal),
     else ``_lookup_monotone``."""
@@ -391,7 +391,7 @@ def _look(p, y, k_col, sec, rigid):
     return _lookup_monotone(p, y, k_col, sec)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _hermite(p, base, i, f, n, k_col):
     y0 = p[base + i * N_POINT + k_col]
     y1 = p[base + (i + 1) * N_POINT + k_col]
@@ -472,6 +472,17 @@ def _creep_linear(a, b, G, C11, C22, C23, nux, nuy, phi, N, mu):
 
 
 @njit(cache=True)
+def _cross(a, b):
+    """a × b of 3-vectors, a new array (numba's np.cross, whose general form costs 4 s of
+    compilation; the same operations, so the same rounding)."""
+    c = np.empty(3)
+    c[0] = a[1] * b[2] - a[2] * b[1]
+    c[1] = a[2] * b[0] - a[0] * b[2]
+    c[2] = a[0] * b[1] - a[1] * b[0]
+    return c
+
+
+@njit(cache=True)
 def evaluate(x, xd, p, w, out):
     """Wrench w (6, track axes, about the wheelset centre) of both wheels; ``out`` (2, N_OUT)
     per-wheel outputs (OUTPUT_NAMES). x, xd: relative coordinates of the wheelset marker in the
@@ -503,7 +514,7 @@ def evaluate_at(t, x, xd, p, w, out, N_rigid=0.0):
     roll = x[3]
     frame = np.empty(7)
     if _frame_motion(p, t, frame):
-        vW = xd[0:3] + frame[0:3] + np.cross(frame[3:6], x[0:3])
+        vW = xd[0:3] + frame[0:3] + _cross(frame[3:6], x[0:3])
         Om = xd[3:6] + frame[3:6] + xd[6:9]
         s_track = frame[6] + x[0]
     else:
@@ -553,7 +564,7 @@ def evaluate_at(t, x, xd, p, w, out, N_rigid=0.0):
             n = np.array([0.0, -s * sd, cd])
             t = np.array([0.0, cd, s * sd])
             # wheel material relative to the rail surface, which runs along (1, y', z')
-            vP = vW + np.cross(Om, rho)
+            vP = vW + _cross(Om, rho)
             vP[1] -= V * dy_rail
             vP[2] -= V * dz_rail
             nux = vP[0] / Vr
@@ -589,7 +600,7 @@ def evaluate_at(t, x, xd, p, w, out, N_rigid=0.0):
                     N = 0.0
             F = N * n + Fx * np.array([1.0, 0.0, 0.0]) + Fy * t
             F_applied = F - N * n if rigid else F  # a constraint applies its N n itself
-            M = np.cross(rho, F_applied)
+            M = _cross(rho, F_applied)
             for k in range(3):
                 w[k] += F_applied[k]
                 w[3 + k] += M[k]

@@ -86,7 +86,9 @@ def wheel_channels(t, x, xd, lam, params, out):
     N_rigid = -lam[0] if params[15] == CONSTRAINT and lam.size > 0 else 0.0
     evaluate_at(t, x, xd, params, w, o, N_rigid)
     per_wheel = np.empty((2, N_OUT + 2))
-    per_wheel[:, :N_OUT] = o
+    for side in range(2):  # an element loop: a slice assignment compiles numba's shape checks
+        for k in range(N_OUT):
+            per_wheel[side, k] = o[side, k]
     for side in range(2):
         per_wheel[side, Y_OVER_Q] = y_over_q(o[side, 12], o[side, 13], side)
         per_wheel[side, NADAL] = _nadal_jit(o[side, 6], params[6])

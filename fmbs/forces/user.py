@@ -125,10 +125,13 @@ def _user_law_jit(fun_addr, fun_idx, params, lam_rows, lam_offsets, in_slots, in
         p = parameters_of(e, params, in_slots, in_offsets, in_at, fvals, work)
         w[:] = 0.0
         fun(t, X[e], Xd[e], lam_e, p, w)
-        Wl[e, :] = w
+        for a in range(6):  # element loops: a slice assignment compiles numba's shape checks
+            Wl[e, a] = w[a]
         for c in range(15):
-            xx[:] = X[e]
-            xxd[:] = Xd[e]
+            for a in range(6):
+                xx[a] = X[e, a]
+            for a in range(9):
+                xxd[a] = Xd[e, a]
             value = xx[c] if c < 6 else xxd[c - 6]
             h = DIFF_STEP * max(1.0, abs(value))
             span = (value + h) - (value - h)

@@ -145,6 +145,15 @@ N_WORK = 20
 _jit = njit(cache=True)
 
 
+@_jit
+def copy_into(dst, src):
+    """``dst[:] = src`` of 1-D arrays, by elements: a slice assignment compiles numba's
+    shape-mismatch error path, which formats its message (~1.5 s per kind of site on a first
+    run, benchmarks/compile_time.py)."""
+    for i in range(src.size):
+        dst[i] = src[i]
+
+
 def bdf_coefficients(ndf=False):
     """Coefficients ``gamma, alpha, error_const`` of the BDF/NDF family, index 0..MAX_ORDER+1.
 
@@ -198,7 +207,8 @@ def change_D(D, order, factor):
     matmul(difference_operator(order), B, PB)
     out = np.empty((k1, n))
     matmul(PB, D[:k1], out)
-    D[:k1] = out
+    for i in range(k1):  # element loops: see `copy_into`
+        copy_into(D[i], out[i])
 
 
 @_jit
@@ -320,8 +330,8 @@ def fd_matrix(fun, args, t, y, yp, cj, F0, h, scale, JT, wk, st):
         floor = sqrt_eps * size
         delta[j] = (y[j] + sign * max(floor, scale[j])) - y[j]     # exactly representable
         small[j] = (y[j] + sign * max(floor, FD_MAX_REL_INCREMENT * size)) - y[j]
-    y_pert[:] = y
-    yp_pert[:] = yp
+    copy_into(y_pert, y)
+    copy_into(yp_pert, yp)
     for j in range(n):
         dj = delta[j]
         y_pert[j] = y[j] + dj
@@ -427,9 +437,9 @@ def newton(fun, solve, args, t_new, cj, JT, fw, iw, tol, ss, cj_ratio, st, wk):
     y_pred, yp_pred, weights, F0 = wk[W_Y_PRED], wk[W_YP_PRED], wk[W_W_NEWTON], wk[W_F0]
     y, yp, F, delta, x = wk[W_Y_NEW], wk[W_YP_NEW], wk[W_F], wk[W_DELTA], wk[W_X]
     n = y.size
-    y[:] = y_pred
-    yp[:] = yp_pred
-    F[:] = F0
+    copy_into(y, y_pred)
+    copy_into(yp, yp_pred)
+    copy_into(F, F0)
     damping = 2.0 / (1.0 + cj_ratio)
     norm_first = 0.0
     measured = np.nan
@@ -437,7 +447,7 @@ def newton(fun, solve, args, t_new, cj, JT, fw, iw, tol, ss, cj_ratio, st, wk):
         if k:
             fun(t_new, y, yp, args, F)
             st[I_NFEV] += 1
-        delta[:] = F
+        copy_into(delta, F)
         solve(JT, fw, iw, delta)
         if cj_ratio != 1.0:
             delta *= damping
@@ -534,7 +544,7 @@ def step(fun, jac, jac_yp, use_jac, use_jac_yp, factor, solve, args, fs, st, D, 
         fun(t_new, y_pred, yp_pred, args, F0)
         st[I_NFEV] += 1
         status = NEWTON_NONFINITE
-        F[:] = F0
+        copy_into(F, F0)
         if np.isfinite(np.sum(F0)):
             r_code = R_NONE
             cj_tol = fs[F_CJ_REFORM] if st[I_JX_OK] != 0 else CJ_RATIO_TOL
@@ -635,8 +645,8 @@ def step(fun, jac, jac_yp, use_jac, use_jac_yp, factor, solve, args, fs, st, D, 
 
     # Accept the step.
     fs[F_T] = t_new
-    y[:] = y_new
-    yp[:] = yp_new
+    copy_into(y, y_new)
+    copy_into(yp, yp_new)
     update_D(D, order, d)
     fs[F_H_USED] = h
     st[I_ORDER_USED] = order
@@ -730,7 +740,7 @@ def advance(fun, jac, jac_yp, project, watch, factor, solve, args, use_jac, use_
             st[I_STATUS] = FAILED
             break
         if use_project:
-            y_before[:] = y
+            copy_into(y_before, y)
             project(fs[F_T], y, yp, args)
             for j in range(y.size):
                 shift = y[j] - y_before[j]
@@ -745,7 +755,7 @@ def advance(fun, jac, jac_yp, project, watch, factor, solve, args, use_jac, use_
             if crossed_index(g_old, g_new, g_dir) >= 0:
                 st[I_STATUS] = WATCHED
             else:
-                g_old[:] = g_new
+                copy_into(g_old, g_new)
         if use_teval:
             n_out = emit(fs, st, D, y, yp, t_eval, out_t, out_y, out_yp, out_c, n_out)
         else:

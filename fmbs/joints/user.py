@@ -25,6 +25,7 @@ from numba import njit, types
 from .. import callbacks
 from ..flexible.kernels import left_jacobian
 from ..forces.bushing import relative_frame_coordinates
+from ..kernel_linalg import solve
 
 _VEC = types.float64[::1]
 SIGNATURE = types.void(types.float64, _VEC, _VEC, _VEC)
@@ -49,16 +50,20 @@ def user_row_terms(fun, t, i, j, params, P, A, V, W):
     out = np.zeros(N_OUT)
     fun(t, x, params, out)
     Jl, _ = left_jacobian(x[3:6].copy())
-    h = np.linalg.solve(Jl.T, out[4:7].copy())
+    h = solve(Jl.T, out[4:7])
     u = np.zeros(3)
     c = np.zeros(3)
     for k in range(3):
         for m in range(3):
             u[k] += A[i, k, m] * out[1 + m]
             c[k] += A[i, k, m] * h[m]
+    # element loops: an array-to-array slice assignment compiles numba's shape-mismatch
+    # error path, which formats its message (4 s of the first compilation)
     xdot = np.empty(6)
-    xdot[:3] = xd[:3]
-    xdot[3:] = np.linalg.solve(Jl, xd[3:6].copy())
+    w = solve(Jl, xd[3:6])
+    for k in range(3):
+        xdot[k] = xd[k]
+        xdot[3 + k] = w[k]
     speed = np.sqrt(np.sum(xdot * xdot))
     gamma_h = 0.0
     if speed > 0.0:

@@ -68,7 +68,7 @@ LAYER = {
     "fmbs.integrate.stepper": 0,
     "fmbs.results": 0, "fmbs.files": 0, "fmbs.writer": 0, "fmbs.plotting": 0, "fmbs.export": 0,
     "fmbs.rotations": 0, "fmbs.timefn": 0, "fmbs.checks": 0, "fmbs.vec3": 0,
-    "fmbs.callbacks": 0, "fmbs.kernel_args": 0, "fmbs.kernel_cache": 0,
+    "fmbs.callbacks": 0, "fmbs.kernel_args": 0, "fmbs.kernel_cache": 0, "fmbs.kernel_linalg": 0,
     "fmbs.model_script": 0,
 }
 #: layers of the plan whose modules are not written yet
