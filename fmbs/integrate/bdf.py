@@ -691,11 +691,11 @@ def emit(fs, st, D, y, yp, t_eval, out_t, out_y, out_yp, out_c, n_out):
         te = t_eval[i]
         out_t[n_out] = te
         if te == t:
-            out_y[n_out] = y
-            out_yp[n_out] = yp
+            copy_into(out_y[n_out], y)
+            copy_into(out_yp[n_out], yp)
         else:
             dense_eval(t, fs[F_H_USED], st[I_ORDER_USED], D, te, out_y[n_out], out_yp[n_out])
-        out_c[n_out] = st[I_NFEV:I_NFEV + N_COUNTERS]
+        copy_into(out_c[n_out], st[I_NFEV:I_NFEV + N_COUNTERS])
         n_out += 1
         i += 1
     st[I_IEVAL] = i
@@ -760,9 +760,9 @@ def advance(fun, jac, jac_yp, project, watch, factor, solve, args, use_jac, use_
             n_out = emit(fs, st, D, y, yp, t_eval, out_t, out_y, out_yp, out_c, n_out)
         else:
             out_t[n_out] = fs[F_T]
-            out_y[n_out] = y
-            out_yp[n_out] = yp
-            out_c[n_out] = st[I_NFEV:I_NFEV + N_COUNTERS]
+            copy_into(out_y[n_out], y)
+            copy_into(out_yp[n_out], yp)
+            copy_into(out_c[n_out], st[I_NFEV:I_NFEV + N_COUNTERS])
             n_out += 1
         if n_out >= cap:
             break
