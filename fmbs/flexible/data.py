@@ -445,8 +445,9 @@ class FlexibleBodyData:
         """What identifies these modes in a run's info (fmbs.simulate writes it, and
         fmbs.stress.loads.BodyLoads.from_results checks it): the frequencies [Hz] and, per
         mode, the DOF of its leading entry and that entry (fe.modal.leading_entries: the
-        first of the largest; the sign convention of fe.modal.mode_signs makes it positive). A run's η read with other modes (another
-        reduction, a changed FE model) would give wrong stresses without an error."""
+        first of the largest; the sign convention of fe.modal.mode_signs makes it positive).
+        A run's η read with other modes (another reduction, a changed FE model) would give
+        wrong stresses without an error."""
         if self.n_modes == 0:
             return {"frequencies": [], "probe_dofs": [], "probe_values": []}
         flat = self.mode_shapes.reshape(-1, self.n_modes)
