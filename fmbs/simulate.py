@@ -20,8 +20,11 @@ from . import warmup
 from .forces.friction import self_locking_message, zone_tolerance_warnings
 from .formulations import MultibodyDAE
 from .integrate import Event, solve_dae_jit
+from .integrate.sparse_lu import column_order, sparse_lu
 from .recording import Recording
 from .switching import Switches
+
+LINEAR_SOLVERS = ("dense", "sparse")
 
 
 class SimulationError(RuntimeError):
@@ -100,7 +103,7 @@ def check_options(t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, t0=0.0, dt_
 def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None, v0=None,
              t0=0.0, dt_out=None, accelerations=False, multipliers=False, out=None,
              progress=False, max_step=np.inf, first_step=None, max_order=5, events=(),
-             keep_jacobian=False, raise_on_failure=True):
+             keep_jacobian=False, linear_solver="dense", raise_on_failure=True):
     """Integrate ``system`` from ``t0`` to ``t_end`` [s].
 
     Parameters
@@ -127,6 +130,10 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
         Measured: 3.3x faster on the ICE-1 coach at 300 km/h (benchmarks/wheelrail_speed.py),
         not faster on the spatial chain and Andrews' squeezer (small systems whose Jacobian
         is cheap and goes stale fast); hence off by default.
+    linear_solver : "dense" (LAPACK's LU) or "sparse": the sparse LU of integrate/sparse_lu.py
+        in the COLAMD column order of the iteration matrix's pattern at the start (the same
+        solution to rounding). Measured on the ICE-1 coach (438 unknowns, 1.7 % nonzeros):
+        factor and solve 4x and 5x faster (benchmarks/coach_rtf.py).
     events : ``fmbs.Event(fun, terminal=False, direction=0)`` objects with
         ``fun(t, q, v, lam) -> float``; zero crossings are located on the dense output and
         listed in ``results.info["events"]`` (a terminal one ends the run there).
@@ -139,6 +146,9 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
                            max_order=max_order)
     if not isinstance(keep_jacobian, bool):
         raise TypeError(f"`keep_jacobian` must be True or False, got {keep_jacobian!r}.")
+    if not isinstance(linear_solver, str) or linear_solver not in LINEAR_SOLVERS:
+        raise ValueError(f"`linear_solver` must be one of {LINEAR_SOLVERS}, got "
+                         f"{linear_solver!r}.")
     for k, ev in enumerate(events):
         if not isinstance(ev, Event):
             raise TypeError(f"events[{k}] must be an fmbs.Event, got {type(ev).__name__}.")
@@ -157,7 +167,7 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
                               accelerations=accelerations, multipliers=multipliers,
                               progress=progress, max_step=max_step, first_step=first_step,
                               max_order=max_order, events=events,
-                              keep_jacobian=keep_jacobian)
+                              keep_jacobian=keep_jacobian, linear_solver=linear_solver)
     except KeyboardInterrupt as exc:
         at = "before the first output point" if recording.t_last is None else (
             f"at t = {recording.t_last:.6g} s")
@@ -181,7 +191,7 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
 
 def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, q0, v0, t0,
               accelerations, multipliers, progress, max_step, first_step, max_order, events,
-              keep_jacobian):
+              keep_jacobian, linear_solver):
     """The integration of ``simulate``, every stored point into ``recording``; returns the
     solution and the wall time [s]."""
     switches = (Switches(system) if system.switched_friction or system.unilateral_rows
@@ -212,7 +222,7 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, q0, 
                                                 multipliers=multipliers),
             t0, t_end, q0, v0, events, t_eval, store_point,
             dict(rtol=rtol, max_step=max_step, max_order=max_order,
-                 first_step=first_step, jac_yp=jac_yp), atol)
+                 first_step=first_step, jac_yp=jac_yp, linear_solver=linear_solver), atol)
         info["switches"] = [dict(t=t, element=e, state=st, direction=d)
                             for t, e, st, d in switches.log]
         sol.t_events = user_t_events
@@ -225,7 +235,8 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, q0, 
         options = dict(rtol=rtol, atol=dae.absolute_tolerances(atol, y0),
                        error_scale=dae.error_scale(), index2=dae.index2_mask(),
                        max_step=max_step, max_order=max_order, first_step=first_step,
-                       component_names=dae.component_names(), t_eval=t_eval, callback=store)
+                       component_names=dae.component_names(), t_eval=t_eval, callback=store,
+                       linear_solver=_linear_solver(linear_solver, dae, t0, y0, yp0))
         compiled = not dae_events
         jam = self_locking_message(system, t0, *dae.unpack(y0)[:2])
         if jam is not None:  # no consistent state to start from
@@ -251,6 +262,18 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, q0, 
         sol.stats["nfev_jacobian"] = dae.nfev_jacobian
         sol.stats["compiled"] = compiled
     return sol, time.perf_counter() - wall
+
+
+def _linear_solver(kind, dae, t, y, yp):
+    """The BDF's linear solver: None (dense LU) or the sparse LU in the COLAMD order of the
+    pattern of dF/dy + dF/dy' at (t, y, yp)."""
+    if kind == "dense":
+        return None
+    n = y.size
+    J, B = np.zeros((n, n)), np.zeros((n, n))
+    kernels.jacobian_jit(float(t), y, yp, 1.0, dae.args, J.T)
+    kernels.jacobian_yp_jit(float(t), y, yp, 1.0, dae.args, B.T)
+    return sparse_lu(column_order((J != 0) | (B != 0)))
 
 
 def _failed_at_start(message):
@@ -339,7 +362,8 @@ def _integrate_switched(switches, system, formulation, dae_options, t0, t_end, q
                       max_step=min(options["max_step"], switches.zone_max_step(t, q, v)),
                       max_order=options["max_order"], first_step=options["first_step"],
                       component_names=dae.component_names(), t_eval=seg_eval,
-                      callback=callback)
+                      callback=callback, linear_solver=_linear_solver(
+                          options["linear_solver"], dae, t, y0, yp0))
         project = kernels.project_jit if formulation == "index1" else None
         if events:  # the user's Python events, and the switch events with them in Python
             sol = solve_dae_jit(kernels.residual_jit, (t, t_seg), y0, yp0, args=dae.args,

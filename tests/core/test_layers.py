@@ -65,7 +65,7 @@ LAYER = {
     "fmbs.integrate": 0, "fmbs.integrate.bdf": 0, "fmbs.integrate.common": 0,
     "fmbs.integrate.events": 0, "fmbs.integrate.lapack": 0, "fmbs.integrate.linsolve": 0,
     "fmbs.integrate.oracle": 0, "fmbs.integrate.pycall": 0, "fmbs.integrate.solve": 0,
-    "fmbs.integrate.stepper": 0,
+    "fmbs.integrate.stepper": 0, "fmbs.integrate.sparse_lu": 0,
     "fmbs.results": 0, "fmbs.files": 0, "fmbs.writer": 0, "fmbs.plotting": 0, "fmbs.export": 0,
     "fmbs.rotations": 0, "fmbs.timefn": 0, "fmbs.checks": 0, "fmbs.vec3": 0,
     "fmbs.callbacks": 0, "fmbs.kernel_args": 0, "fmbs.kernel_cache": 0,
