@@ -9,7 +9,7 @@ simulated time. The profile is each stage's share of the wall time: the integrat
 times the cost of one call of each compiled kernel timed alone (residual, iteration matrix,
 LU), the rest (solves, error test, history, output) the remainder.
 
-    python -m benchmarks.coach_rtf [--json] [--repeat 2] [--t-end 10]
+    python -m benchmarks.coach_rtf [--json] [--repeat 2] [--t-end 10] [--linear-solver sparse]
 
 Prints ``{"sim_s": 10, "wall_s": ..., "rtf": ..., "steps": ..., "profile": {stage: share}}``.
 """
@@ -30,10 +30,11 @@ def profile(shares_s, wall_s):
     return {k: round(v / wall_s, 3) for k, v in shares_s.items()}
 
 
-def run(t_end=SIM_S, repeat=2):
+def run(t_end=SIM_S, repeat=2, linear_solver="sparse"):
     """The benchmark's figures (module docstring)."""
-    r = wheelrail_speed.run("coach", t_end=t_end, repeat=repeat)
-    return dict(sim_s=t_end, wall_s=round(r["wall_s"], 2), rtf=round(r["rtf"], 2),
+    r = wheelrail_speed.run("coach", t_end=t_end, repeat=repeat, linear_solver=linear_solver)
+    return dict(sim_s=t_end, linear_solver=linear_solver, wall_s=round(r["wall_s"], 2),
+                rtf=round(r["rtf"], 2),
                 steps=r["stats"]["n_steps"], rejected=r["stats"]["n_rejected"],
                 profile=profile(r["shares_s"], r["wall_s"]), kernels_us={
                     k: round(v, 1) for k, v in r["kernels"].items() if k.endswith("_us")},
@@ -46,12 +47,14 @@ def main(argv=None):
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")
     parser.add_argument("--repeat", type=int, default=2, help="timed runs (best is kept)")
     parser.add_argument("--t-end", type=float, default=SIM_S, help="simulated time [s]")
+    parser.add_argument("--linear-solver", default="sparse", choices=("dense", "sparse"),
+                        help="the iteration matrix's LU (simulate's option)")
     args = parser.parse_args(argv)
     if args.repeat < 1:
         parser.error("--repeat must be at least 1")
     if not args.t_end > 0:
         parser.error("--t-end must be positive")
-    res = run(args.t_end, args.repeat)
+    res = run(args.t_end, args.repeat, args.linear_solver)
     if args.json:
         print(json.dumps(res))
         return

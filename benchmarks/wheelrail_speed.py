@@ -11,11 +11,11 @@
 Best of ``--repeat`` runs after one that loads the compiled kernels; the real-time factor is
 wall / simulated time. The shares per stage are the integrator's counters times the cost of
 one call of each compiled kernel timed alone on the run's initial state (residual,
-iteration matrix, its LU, dF/dy'); the rest (solves, error test, history, output) is the
-remainder of the wall time.
+iteration matrix, its LU, dF/dy', one solve per residual: one per Newton iteration); the rest
+(error test, history, output) is the remainder of the wall time.
 
     python -m benchmarks.wheelrail_speed [--case coach] [--json] [--repeat 3] [--t-end T]
-        [--save PATH] [--no-keep-jacobian]
+        [--save PATH] [--no-keep-jacobian] [--linear-solver dense|sparse]
 
 Measured (coach, best of 3, load ~2.6 on 2 cores): wall 13.0 s for 2 s (rtf 6.5); 17274
 steps, 3456 rejected (3450 error test), nfev 41031, njev 399, nlu 4773; n = 358, residual
@@ -37,7 +37,7 @@ import numpy as np
 import fmbs
 from fmbs import compiled
 from fmbs.formulations import MultibodyDAE
-from fmbs.integrate import linsolve
+from fmbs.integrate import linsolve, sparse_lu
 from models import bogie_on_track, ice1_coach
 from wheelrail import irregularities as ir
 
@@ -77,9 +77,10 @@ def _best_us(f, n, *args):
     return 1e6 * best
 
 
-def kernel_costs(system, q0):
+def kernel_costs(system, q0, linear_solver="dense"):
     """Cost [µs] of one residual, one iteration matrix (``jacobian_jit``), one dF/dy'
-    (``jacobian_yp_jit``) and one LU of the run's DAE at its initial state."""
+    (``jacobian_yp_jit``), one LU and one solve with it (``linear_solver``: "dense" or
+    "sparse", as ``fmbs.simulate``) of the run's DAE at its initial state."""
     dae = MultibodyDAE(system, OPTIONS["formulation"])
     y, yp = dae.initial_values(q0, None, 0.0)
     n = y.size
@@ -87,25 +88,37 @@ def kernel_costs(system, q0):
     res = compiled.entry_point(compiled.residual_jit, 0.0, y, yp, dae.args, out)
     jac = compiled.entry_point(compiled.jacobian_jit, 0.0, y, yp, 1.0, dae.args, J.T)
     jyp = compiled.entry_point(compiled.jacobian_yp_jit, 0.0, y, yp, 1.0, dae.args, J.T)
-    fw, iw = linsolve.DENSE_LU.work_arrays(n)
+    B = np.zeros((n, n))
+    jyp(0.0, y, yp, 1e4, dae.args, B.T)
     jac(0.0, y, yp, 1e4, dae.args, J.T)
+    solver = (linsolve.DENSE_LU if linear_solver == "dense"
+              else sparse_lu.sparse_lu(sparse_lu.column_order((J != 0) | (B != 0))))
+    fw, iw = solver.work_arrays(n)
     A = J.copy()
+    b = np.ones(n)
 
     def lu():
         A[:] = J
-        linsolve.lu_factor(A, fw, iw)
+        solver.factor(A, fw, iw)
 
+    def solve():
+        b[:] = 1.0
+        solver.solve(A, fw, iw, b)
+
+    lu_us = _best_us(lu, 200)
     return dict(n=n, residual_us=_best_us(res, 500, 0.0, y, yp, dae.args, out),
                 jacobian_us=_best_us(jac, 20, 0.0, y, yp, 1e4, dae.args, J.T),
                 jacobian_yp_us=_best_us(jyp, 500, 0.0, y, yp, 1e4, dae.args, J.T),
-                lu_us=_best_us(lu, 500), residuals_per_jacobian=dae.residuals_per_jacobian())
+                lu_us=lu_us, solve_us=_best_us(solve, 500),
+                residuals_per_jacobian=dae.residuals_per_jacobian())
 
 
-def run(case="coach", t_end=None, repeat=3, save=None, keep_jacobian=True):
+def run(case="coach", t_end=None, repeat=3, save=None, keep_jacobian=True,
+        linear_solver="dense"):
     """The benchmark's figures as a dict (see the module docstring)."""
     t_end = T_END[case] if t_end is None else t_end
     system, q0 = coach_case() if case == "coach" else bogie_case()
-    opts = dict(OPTIONS, keep_jacobian=keep_jacobian)
+    opts = dict(OPTIONS, keep_jacobian=keep_jacobian, linear_solver=linear_solver)
     fmbs.simulate(system, 0.01, q0=q0, **opts)  # compile or load the kernels
     best = None
     for _ in range(repeat):
@@ -116,18 +129,20 @@ def run(case="coach", t_end=None, repeat=3, save=None, keep_jacobian=True):
             best = (wall, r)
     wall, r = best
     st = r.info["stats"]
-    cost = kernel_costs(system, q0)
+    cost = kernel_costs(system, q0, linear_solver)
+    # one solve per Newton iteration, one residual per iteration (the first: the prediction's)
     shares = {"residual (steps)": st["nfev"] * cost["residual_us"],
               "iteration matrix": st["njev"] * (cost["jacobian_us"]
                                                 + keep_jacobian * cost["jacobian_yp_us"]),
-              "LU": st["nlu"] * cost["lu_us"]}
+              "LU": st["nlu"] * cost["lu_us"], "solves": st["nfev"] * cost["solve_us"]}
     shares = {k: 1e-6 * v for k, v in shares.items()}
     shares["rest"] = wall - sum(shares.values())
     if save:
         np.savez(save, t=r.t, **{c.format(k=k).replace("/", "."): r.channel(c.format(k=k))
                                  for c in CHANNELS for k in CONTACTS[case]})
     leaders = dict(list(st["error_test_components"].items())[:12])
-    return dict(case=case, t_end=t_end, keep_jacobian=keep_jacobian, wall_s=wall,
+    return dict(case=case, t_end=t_end, keep_jacobian=keep_jacobian,
+                linear_solver=linear_solver, wall_s=wall,
                 rtf=wall / t_end, stats={k: st[k] for k in (
                     "n_steps", "n_rejected", "n_error_test_failures", "n_newton_failures",
                     "nfev", "njev", "nlu", "nfev_jacobian")},
@@ -144,8 +159,9 @@ def main(argv=None):
     parser.add_argument("--save", default=None, help="npz of wheel loads and displacements")
     parser.add_argument("--no-keep-jacobian", action="store_true",
                         help="a new Jacobian at every change of h (simulate's default)")
+    parser.add_argument("--linear-solver", default="dense", choices=("dense", "sparse"))
     a = parser.parse_args(argv)
-    res = run(a.case, a.t_end, a.repeat, a.save, not a.no_keep_jacobian)
+    res = run(a.case, a.t_end, a.repeat, a.save, not a.no_keep_jacobian, a.linear_solver)
     if a.json:
         print(json.dumps(res, indent=1))
         return

@@ -11,8 +11,9 @@
 A model script defines ``build_model() -> fmbs.Model`` (given ``t_end`` [s] if it takes
 that argument, e.g. to lay out a track long enough) and may define a dict ``SIMULATION`` with
 defaults for ``t_end``, ``formulation``, ``rtol``, ``atol``, ``dt_out``, ``statics``,
-``keep_jacobian`` (``fmbs.simulate``'s option: wheel–rail models run 3x faster with it) and
-``plot`` (panels of channels: a name, ``"name:component"`` or a list of those drawn together).
+``keep_jacobian`` (``fmbs.simulate``'s option: wheel–rail models run 3x faster with it),
+``linear_solver`` ("dense" or "sparse", ``fmbs.simulate``'s option) and ``plot`` (panels
+of channels: a name, ``"name:component"`` or a list of those drawn together).
 Every option is checked before anything is built or written. A run streams to
 ``<out>/<model>.running.h5`` and, when finished, replaces ``<out>/<model>.h5`` and its PNG; a
 failed or interrupted run (Ctrl-C: exit code 130) is kept as ``<model>.failed.h5`` or
@@ -35,7 +36,7 @@ from .plotting import panel_selections
 EXIT_FAILED = 1
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report a Ctrl-C
 SIMULATION_KEYS = ("t_end", "formulation", "rtol", "atol", "dt_out", "statics",
-                   "keep_jacobian", "plot")
+                   "keep_jacobian", "linear_solver", "plot")
 SOLVER_OPTIONS = ("formulation", "rtol", "atol", "dt_out")
 DEFAULTS = {"formulation": "ggl", "rtol": 1e-6, "atol": 1e-6, "dt_out": None}
 # frames of these packages are fmbs's own: an error is reported where the user's code called in
@@ -92,7 +93,7 @@ def run_config(module, args):
             source[key] = "--" + key.replace("_", "-")
     if "t_end" not in config:
         raise CliError(f"give --t-end (the model script {script} sets no SIMULATION['t_end']).")
-    from .simulate import check_options
+    from .simulate import LINEAR_SOLVERS, check_options
 
     t_end = config["t_end"]
     try:
@@ -110,6 +111,9 @@ def run_config(module, args):
     for key in ("statics", "keep_jacobian"):
         if not isinstance(config.get(key, False), bool):
             raise CliError(f"{source[key]}: must be True or False, got {config[key]!r}.")
+    if config.get("linear_solver", "dense") not in LINEAR_SOLVERS:
+        raise CliError(f"{source['linear_solver']}: must be one of {LINEAR_SOLVERS}, got "
+                       f"{config['linear_solver']!r}.")
     if config.get("plot") is not None:
         try:
             config["plot"] = panel_selections(config["plot"])
@@ -170,7 +174,8 @@ def run(args):
     try:
         res = simulate(system, config["t_end"], formulation=config["formulation"],
                        rtol=config["rtol"], atol=config["atol"], dt_out=config["dt_out"],
-                       keep_jacobian=config.get("keep_jacobian", False), q0=q0, out=h5,
+                       keep_jacobian=config.get("keep_jacobian", False),
+                       linear_solver=config.get("linear_solver", "dense"), q0=q0, out=h5,
                        progress=True)
     except SimulationError as exc:
         print(f"fmbs: {exc}\nfmbs: the {len(exc.results)} output points up to the failure are "
