@@ -16,8 +16,15 @@ Prints ``{"sim_s": 10, "wall_s": ..., "rtf": ..., "steps": ..., "profile": {stag
 
 import argparse
 import json
+import re
+
+import numpy as np
 
 from benchmarks import wheelrail_speed
+from fmbs import compiled
+from fmbs.formulations import MultibodyDAE
+from fmbs.integrate import bdf, sparse_lu
+from fmbs.integrate.stepper import BDF
 
 SIM_S = 10.0
 
@@ -41,6 +48,48 @@ def run(t_end=SIM_S, repeat=2, linear_solver="sparse"):
                 unknowns=r["kernels"]["n"])
 
 
+def _group(name):
+    """A component's name with the wheelset/sleeper/bogie number as ``*``."""
+    return re.sub(r"_\d+([.\]])", r"_*\1", name)
+
+
+def windows(t_end=SIM_S, width=0.5, linear_solver="sparse"):
+    """The integrator's counters per window of ``width`` [s], stepping the BDF one accepted
+    step at a time with the coach's options: steps, error-test and Newton failures, LUs,
+    the median h and, grouped over wheelsets, sleepers and bogies, the components with the
+    largest weighted error of the accepted steps (those that limit h) and of the failed
+    error tests."""
+    system, q0 = wheelrail_speed.coach_case()
+    dae = MultibodyDAE(system, "ggl")
+    y0, yp0 = dae.initial_values(q0, None, 0.0)
+    names = [_group(n) for n in dae.component_names()]
+    solver = None if linear_solver == "dense" else sparse_lu.sparse_lu(
+        wheelrail_speed.pattern_order(dae, y0, yp0))
+    bdf_ = BDF(compiled.residual_jit, 0.0, y0, yp0, t_end, rtol=1e-5,
+               atol=dae.absolute_tolerances(1e-7, y0), jac=compiled.jacobian_jit,
+               jac_yp=compiled.jacobian_yp_jit, error_scale=dae.error_scale(),
+               index2=dae.index2_mask(), jitted=True, args=dae.args, linear_solver=solver)
+    n = y0.size
+    buf = (np.empty(1), np.empty((1, n)), np.empty((1, n)),
+           np.empty((1, bdf.N_COUNTERS), dtype=np.int64))
+    out, rows, lead, etf0, c0 = [], [], {}, np.zeros(n), bdf_.counters()
+    while bdf_.status == "running" and bdf_.advance(None, *buf, max_steps=1):
+        rows.append(bdf_.fs[bdf.F_H_USED])
+        err = np.abs(bdf_.wk[bdf.W_D] * bdf_.wk[bdf.W_ERR_W])
+        lead[names[int(np.argmax(err))]] = lead.get(names[int(np.argmax(err))], 0) + 1
+        if bdf_.t >= width * (len(out) + 1) - 1e-12 or bdf_.status != "running":
+            c, etf = bdf_.counters(), bdf_.wk[bdf.W_ETF].copy()
+            failed = {}
+            for i in np.flatnonzero(etf - etf0):
+                failed[names[i]] = failed.get(names[i], 0) + int(etf[i] - etf0[i])
+            dc = dict(zip(bdf.COUNTER_NAMES, (int(v) for v in c - c0)))
+            out.append(dict(t=round(width * len(out), 6), **dc, h_median=float(np.median(rows)),
+                            limiting=dict(sorted(lead.items(), key=lambda kv: -kv[1])[:3]),
+                            error_tests=dict(sorted(failed.items(), key=lambda kv: -kv[1])[:3])))
+            rows, lead, etf0, c0 = [], {}, etf, c
+    return out
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m benchmarks.coach_rtf",
                                      description=__doc__.splitlines()[0])
@@ -49,11 +98,19 @@ def main(argv=None):
     parser.add_argument("--t-end", type=float, default=SIM_S, help="simulated time [s]")
     parser.add_argument("--linear-solver", default="sparse", choices=("dense", "sparse"),
                         help="the iteration matrix's LU (simulate's option)")
+    parser.add_argument("--windows", type=float, default=None, metavar="WIDTH",
+                        help="the counters per window of WIDTH seconds instead (`windows`)")
     args = parser.parse_args(argv)
     if args.repeat < 1:
         parser.error("--repeat must be at least 1")
     if not args.t_end > 0:
         parser.error("--t-end must be positive")
+    if args.windows is not None:
+        if not args.windows > 0:
+            parser.error("--windows must be positive")
+        for w in windows(args.t_end, args.windows, args.linear_solver):
+            print(json.dumps(w))
+        return
     res = run(args.t_end, args.repeat, args.linear_solver)
     if args.json:
         print(json.dumps(res))

@@ -77,6 +77,16 @@ def _best_us(f, n, *args):
     return 1e6 * best
 
 
+def pattern_order(dae, y, yp):
+    """The sparse LU's column order of ``dae``'s iteration matrix at (0, y, yp), as
+    ``fmbs.simulate(linear_solver="sparse")`` makes it."""
+    n = y.size
+    J, B = np.zeros((n, n)), np.zeros((n, n))
+    compiled.jacobian_jit(0.0, y, yp, 1.0, dae.args, J.T)
+    compiled.jacobian_yp_jit(0.0, y, yp, 1.0, dae.args, B.T)
+    return sparse_lu.column_order((J != 0) | (B != 0))
+
+
 def kernel_costs(system, q0, linear_solver="dense"):
     """Cost [µs] of one residual, one iteration matrix (``jacobian_jit``), one dF/dy'
     (``jacobian_yp_jit``), one LU and one solve with it (``linear_solver``: "dense" or
@@ -88,11 +98,9 @@ def kernel_costs(system, q0, linear_solver="dense"):
     res = compiled.entry_point(compiled.residual_jit, 0.0, y, yp, dae.args, out)
     jac = compiled.entry_point(compiled.jacobian_jit, 0.0, y, yp, 1.0, dae.args, J.T)
     jyp = compiled.entry_point(compiled.jacobian_yp_jit, 0.0, y, yp, 1.0, dae.args, J.T)
-    B = np.zeros((n, n))
-    jyp(0.0, y, yp, 1e4, dae.args, B.T)
     jac(0.0, y, yp, 1e4, dae.args, J.T)
     solver = (linsolve.DENSE_LU if linear_solver == "dense"
-              else sparse_lu.sparse_lu(sparse_lu.column_order((J != 0) | (B != 0))))
+              else sparse_lu.sparse_lu(pattern_order(dae, y, yp)))
     fw, iw = solver.work_arrays(n)
     A = J.copy()
     b = np.ones(n)

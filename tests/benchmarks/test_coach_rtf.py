@@ -14,7 +14,13 @@ def test_profile_is_shares_of_the_wall_time():
         coach_rtf.profile({"LU": 1.0}, 0.0)
 
 
-@pytest.mark.parametrize("argv", [["--repeat", "0"], ["--t-end", "-1"]])
+def test_component_names_are_grouped_over_wheelsets_and_sleepers():
+    assert coach_rtf._group("v[sleeper_12.vz]") == "v[sleeper_*.vz]"
+    assert coach_rtf._group("mu_norm[wheelset_21]") == "mu_norm[wheelset_*]"
+    assert coach_rtf._group("lambda[track_11_plane.z]") == "lambda[track_11_plane.z]"
+
+
+@pytest.mark.parametrize("argv", [["--repeat", "0"], ["--t-end", "-1"], ["--windows", "0"]])
 def test_bad_arguments_stop_before_the_run(argv):
     with pytest.raises(SystemExit):
         coach_rtf.main(argv)
