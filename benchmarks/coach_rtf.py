@@ -9,9 +9,25 @@ simulated time. The profile is each stage's share of the wall time: the integrat
 times the cost of one call of each compiled kernel timed alone (residual, iteration matrix,
 LU), the rest (solves, error test, history, output) the remainder.
 
-    python -m benchmarks.coach_rtf [--json] [--repeat 2] [--t-end 10] [--linear-solver sparse]
+    python -m benchmarks.coach_rtf [--json] [--repeat 2] [--t-end 10] [--linear-solver dense]
+        [--windows WIDTH]
 
-Prints ``{"sim_s": 10, "wall_s": ..., "rtf": ..., "steps": ..., "profile": {stage: share}}``.
+Prints ``{"sim_s": 10, "wall_s": ..., "rtf": ..., "steps": ..., "profile": {stage: share}}``;
+``--windows 0.5`` prints instead the integrator's counters per 0.5 s and the components that
+limit h (`windows`).
+
+Measured (flexible track, 438 unknowns, dense LU, one run, load 5-12 on 2 cores, so the wall
+times are 2-3x those of a quiet machine): 10 s in 1624 s wall, 156 549 steps, 22 171 error-test
+and 9 517 Newton failures, 57 648 LUs, 11 090 Jacobians. Per 0.5 s: 4 700-7 600 steps (h
+median 40-60 us, orders 4-5 most), except 7.5-8.5 s: 13 923 + 22 950 steps, 9 277 Newton
+failures, h median 1.1 us (the rear bogie's wheelset 21 bouncing 3.5 mm vertically at
+0.1 m/s, 7.80-7.90 s and 8.20-8.30 s, in the exit transition of the curve). The component
+with the largest weighted error is a sleeper's vertical or roll velocity (v[sleeper_*.vz],
+v[sleeper_*.wx]) in 93-98 % of the accepted steps of every window, and leads 85-95 % of the
+failed error tests: the sleepers' modes (300 kg on 88 MN/m pads and the Hertz contact, about
+300 Hz) under atol = 1e-7 m/s. 2 s: 22 159 steps, 3 523 rejected (the 17 274 of the README
+were the rigid track's, 358 unknowns). Kernels at the run's states: residual 90-170 us,
+Jacobian 7-12 ms, dense LU 3.5 ms, solve 65 us (same load).
 """
 
 import argparse
@@ -37,7 +53,7 @@ def profile(shares_s, wall_s):
     return {k: round(v / wall_s, 3) for k, v in shares_s.items()}
 
 
-def run(t_end=SIM_S, repeat=2, linear_solver="sparse"):
+def run(t_end=SIM_S, repeat=2, linear_solver="dense"):
     """The benchmark's figures (module docstring)."""
     r = wheelrail_speed.run("coach", t_end=t_end, repeat=repeat, linear_solver=linear_solver)
     return dict(sim_s=t_end, linear_solver=linear_solver, wall_s=round(r["wall_s"], 2),
@@ -53,7 +69,7 @@ def _group(name):
     return re.sub(r"_\d+([.\]])", r"_*\1", name)
 
 
-def windows(t_end=SIM_S, width=0.5, linear_solver="sparse"):
+def windows(t_end=SIM_S, width=0.5, linear_solver="dense"):
     """The integrator's counters per window of ``width`` [s], stepping the BDF one accepted
     step at a time with the coach's options: steps, error-test and Newton failures, LUs,
     the median h and, grouped over wheelsets, sleepers and bogies, the components with the
@@ -96,7 +112,7 @@ def main(argv=None):
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")
     parser.add_argument("--repeat", type=int, default=2, help="timed runs (best is kept)")
     parser.add_argument("--t-end", type=float, default=SIM_S, help="simulated time [s]")
-    parser.add_argument("--linear-solver", default="sparse", choices=("dense", "sparse"),
+    parser.add_argument("--linear-solver", default="dense", choices=("dense", "sparse"),
                         help="the iteration matrix's LU (simulate's option)")
     parser.add_argument("--windows", type=float, default=None, metavar="WIDTH",
                         help="the counters per window of WIDTH seconds instead (`windows`)")

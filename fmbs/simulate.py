@@ -132,8 +132,10 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
         is cheap and goes stale fast); hence off by default.
     linear_solver : "dense" (LAPACK's LU) or "sparse": the sparse LU of integrate/sparse_lu.py
         in the COLAMD column order of the iteration matrix's pattern at the start (the same
-        solution to rounding). Measured on the ICE-1 coach (438 unknowns, 1.7 % nonzeros):
-        factor and solve 4x and 5x faster (benchmarks/coach_rtf.py).
+        solution to rounding). Measured on the ICE-1 coach's matrices (438 unknowns, 6 500
+        nonzeros, 13 000 in the LU): factor 1.1 ms against 3.5 ms, solve 44 against 65 us
+        alone, yet its 0.25 s run took 2.7 s CPU against 2.3 s (not explained yet), so
+        "dense" stays the default.
     events : ``fmbs.Event(fun, terminal=False, direction=0)`` objects with
         ``fun(t, q, v, lam) -> float``; zero crossings are located on the dense output and
         listed in ``results.info["events"]`` (a terminal one ends the run there).
