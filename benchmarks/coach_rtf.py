@@ -9,15 +9,38 @@ simulated time. The profile is each stage's share of the wall time: the integrat
 times the cost of one call of each compiled kernel timed alone (residual, iteration matrix,
 LU), the rest (solves, error test, history, output) the remainder.
 
-    python -m benchmarks.coach_rtf [--json] [--repeat 2] [--t-end 10]
+    python -m benchmarks.coach_rtf [--json] [--repeat 2] [--t-end 10] [--linear-solver dense]
+        [--windows WIDTH]
 
-Prints ``{"sim_s": 10, "wall_s": ..., "rtf": ..., "steps": ..., "profile": {stage: share}}``.
+Prints ``{"sim_s": 10, "wall_s": ..., "rtf": ..., "steps": ..., "profile": {stage: share}}``;
+``--windows 0.5`` prints instead the integrator's counters per 0.5 s and the components that
+limit h (`windows`).
+
+Measured (flexible track, 438 unknowns, dense LU, one run, load 5-12 on 2 cores, so the wall
+times are 2-3x those of a quiet machine): 10 s in 1624 s wall, 156 549 steps, 22 171 error-test
+and 9 517 Newton failures, 57 648 LUs, 11 090 Jacobians. Per 0.5 s: 4 700-7 600 steps (h
+median 40-60 us, orders 4-5 most), except 7.5-8.5 s: 13 923 + 22 950 steps, 9 277 Newton
+failures, h median 1.1 us (the rear bogie's wheelset 21 bouncing 3.5 mm vertically at
+0.1 m/s, 7.80-7.90 s and 8.20-8.30 s, in the exit transition of the curve). The component
+with the largest weighted error is a sleeper's vertical or roll velocity (v[sleeper_*.vz],
+v[sleeper_*.wx]) in 93-98 % of the accepted steps of every window, and leads 85-95 % of the
+failed error tests: the sleepers' modes (300 kg on 88 MN/m pads and the Hertz contact, about
+300 Hz) under atol = 1e-7 m/s. 2 s: 22 159 steps, 3 523 rejected (the 17 274 of the README
+were the rigid track's, 358 unknowns). Kernels at the run's states: residual 90-170 us,
+Jacobian 7-12 ms, dense LU 3.5 ms, solve 65 us (same load).
 """
 
 import argparse
 import json
+import re
+
+import numpy as np
 
 from benchmarks import wheelrail_speed
+from fmbs import compiled
+from fmbs.formulations import MultibodyDAE
+from fmbs.integrate import bdf, sparse_lu
+from fmbs.integrate.stepper import BDF
 
 SIM_S = 10.0
 
@@ -30,14 +53,57 @@ def profile(shares_s, wall_s):
     return {k: round(v / wall_s, 3) for k, v in shares_s.items()}
 
 
-def run(t_end=SIM_S, repeat=2):
+def run(t_end=SIM_S, repeat=2, linear_solver="dense"):
     """The benchmark's figures (module docstring)."""
-    r = wheelrail_speed.run("coach", t_end=t_end, repeat=repeat)
-    return dict(sim_s=t_end, wall_s=round(r["wall_s"], 2), rtf=round(r["rtf"], 2),
+    r = wheelrail_speed.run("coach", t_end=t_end, repeat=repeat, linear_solver=linear_solver)
+    return dict(sim_s=t_end, linear_solver=linear_solver, wall_s=round(r["wall_s"], 2),
+                rtf=round(r["rtf"], 2),
                 steps=r["stats"]["n_steps"], rejected=r["stats"]["n_rejected"],
                 profile=profile(r["shares_s"], r["wall_s"]), kernels_us={
                     k: round(v, 1) for k, v in r["kernels"].items() if k.endswith("_us")},
                 unknowns=r["kernels"]["n"])
+
+
+def _group(name):
+    """A component's name with the wheelset/sleeper/bogie number as ``*``."""
+    return re.sub(r"_\d+([.\]])", r"_*\1", name)
+
+
+def windows(t_end=SIM_S, width=0.5, linear_solver="dense"):
+    """The integrator's counters per window of ``width`` [s], stepping the BDF one accepted
+    step at a time with the coach's options: steps, error-test and Newton failures, LUs,
+    the median h and, grouped over wheelsets, sleepers and bogies, the components with the
+    largest weighted error of the accepted steps (those that limit h) and of the failed
+    error tests."""
+    system, q0 = wheelrail_speed.coach_case()
+    dae = MultibodyDAE(system, "ggl")
+    y0, yp0 = dae.initial_values(q0, None, 0.0)
+    names = [_group(n) for n in dae.component_names()]
+    solver = None if linear_solver == "dense" else sparse_lu.sparse_lu(
+        wheelrail_speed.pattern_order(dae, y0, yp0))
+    bdf_ = BDF(compiled.residual_jit, 0.0, y0, yp0, t_end, rtol=1e-5,
+               atol=dae.absolute_tolerances(1e-7, y0), jac=compiled.jacobian_jit,
+               jac_yp=compiled.jacobian_yp_jit, error_scale=dae.error_scale(),
+               index2=dae.index2_mask(), jitted=True, args=dae.args, linear_solver=solver)
+    n = y0.size
+    buf = (np.empty(1), np.empty((1, n)), np.empty((1, n)),
+           np.empty((1, bdf.N_COUNTERS), dtype=np.int64))
+    out, rows, lead, etf0, c0 = [], [], {}, np.zeros(n), bdf_.counters()
+    while bdf_.status == "running" and bdf_.advance(None, *buf, max_steps=1):
+        rows.append(bdf_.fs[bdf.F_H_USED])
+        err = np.abs(bdf_.wk[bdf.W_D] * bdf_.wk[bdf.W_ERR_W])
+        lead[names[int(np.argmax(err))]] = lead.get(names[int(np.argmax(err))], 0) + 1
+        if bdf_.t >= width * (len(out) + 1) - 1e-12 or bdf_.status != "running":
+            c, etf = bdf_.counters(), bdf_.wk[bdf.W_ETF].copy()
+            failed = {}
+            for i in np.flatnonzero(etf - etf0):
+                failed[names[i]] = failed.get(names[i], 0) + int(etf[i] - etf0[i])
+            dc = dict(zip(bdf.COUNTER_NAMES, (int(v) for v in c - c0)))
+            out.append(dict(t=round(width * len(out), 6), **dc, h_median=float(np.median(rows)),
+                            limiting=dict(sorted(lead.items(), key=lambda kv: -kv[1])[:3]),
+                            error_tests=dict(sorted(failed.items(), key=lambda kv: -kv[1])[:3])))
+            rows, lead, etf0, c0 = [], {}, etf, c
+    return out
 
 
 def main(argv=None):
@@ -46,12 +112,22 @@ def main(argv=None):
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")
     parser.add_argument("--repeat", type=int, default=2, help="timed runs (best is kept)")
     parser.add_argument("--t-end", type=float, default=SIM_S, help="simulated time [s]")
+    parser.add_argument("--linear-solver", default="dense", choices=("dense", "sparse"),
+                        help="the iteration matrix's LU (simulate's option)")
+    parser.add_argument("--windows", type=float, default=None, metavar="WIDTH",
+                        help="the counters per window of WIDTH seconds instead (`windows`)")
     args = parser.parse_args(argv)
     if args.repeat < 1:
         parser.error("--repeat must be at least 1")
     if not args.t_end > 0:
         parser.error("--t-end must be positive")
-    res = run(args.t_end, args.repeat)
+    if args.windows is not None:
+        if not args.windows > 0:
+            parser.error("--windows must be positive")
+        for w in windows(args.t_end, args.windows, args.linear_solver):
+            print(json.dumps(w))
+        return
+    res = run(args.t_end, args.repeat, args.linear_solver)
     if args.json:
         print(json.dumps(res))
         return
