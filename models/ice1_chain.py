@@ -43,9 +43,12 @@ SIMULATION = dict(coach.SIMULATION, t_end=T_END, dt_out=0.002,
 #: the covariance condition's defaults: GEARBODIES D4.2 Table 6 class 3 (300 km/h), ERRI B176
 LINEAR_SPEED_KMH = 300.0
 LINEAR_LEVEL = "low"
-#: [m] the shortest wavelength of the rails, as in the runs (ice1_coach.irregular_rails: 3–70
-#: m): the Lyapunov route's transport delays are accurate up to 2π V / 3 m (28 Hz at 300 km/h)
-LINEAR_WAVELENGTH = 3.0
+#: [m] the shortest rail wavelength the Lyapunov route's transport delays follow exactly
+#: (2π V / 1.2 m = 291 rad/s, 46 Hz, at 200 km/h: Padé orders 12 and 52 for the 2.5 m and
+#: 16.5 m steps between the wheelsets). With 3 m (the runs' band, ice1_coach.irregular_rails)
+#: the stresses' m4 from the covariance is 1.3 % off its PSD (exact delays), and fmbs
+#: durability refuses it; below 1.2 m the 16.5 m step needs more than 60 orders.
+LINEAR_WAVELENGTH = 1.2
 #: fixed-point tolerance of the harmonic balance (relative RMS of the contacts' lateral motion)
 LINEAR_TOL = 1e-3
 
