@@ -127,6 +127,8 @@ def run(case="coach", t_end=None, repeat=3, save=None, keep_jacobian=True,
     t_end = T_END[case] if t_end is None else t_end
     system, q0 = coach_case() if case == "coach" else bogie_case()
     opts = dict(OPTIONS, keep_jacobian=keep_jacobian, linear_solver=linear_solver)
+    if case == "coach":  # the coach's own velocity tolerance (ice1_coach.SIMULATION)
+        opts["atol_v"] = ice1_coach.SIMULATION["atol_v"]
     fmbs.simulate(system, 0.01, q0=q0, **opts)  # compile or load the kernels
     best = None
     for _ in range(repeat):

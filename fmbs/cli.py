@@ -1,7 +1,7 @@
 """The ``fmbs`` command line (also ``python -m fmbs``).
 
     fmbs run model.py [--t-end T] [--out DIR] [--formulation ggl|index1] [--rtol R]
-                      [--atol A] [--dt-out DT] [--statics] [--no-plot] [--debug]
+                      [--atol A] [--atol-v AV] [--dt-out DT] [--statics] [--no-plot] [--debug]
     fmbs channels results.h5
     fmbs plot results.h5 channel[:component] ... [--together] [-o plot.png]
     fmbs export results.h5 --csv [--by-group] [-o PATH] [--channels channel[:component] ...]
@@ -10,7 +10,7 @@
 
 A model script defines ``build_model() -> fmbs.Model`` (given ``t_end`` [s] if it takes
 that argument, e.g. to lay out a track long enough) and may define a dict ``SIMULATION`` with
-defaults for ``t_end``, ``formulation``, ``rtol``, ``atol``, ``dt_out``, ``statics``,
+defaults for ``t_end``, ``formulation``, ``rtol``, ``atol``, ``atol_v``, ``dt_out``, ``statics``,
 ``keep_jacobian`` (``fmbs.simulate``'s option: wheel–rail models run 3x faster with it),
 ``linear_solver`` ("dense" or "sparse", ``fmbs.simulate``'s option) and ``plot`` (panels
 of channels: a name, ``"name:component"`` or a list of those drawn together).
@@ -35,10 +35,10 @@ from .plotting import panel_selections
 
 EXIT_FAILED = 1
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report a Ctrl-C
-SIMULATION_KEYS = ("t_end", "formulation", "rtol", "atol", "dt_out", "statics",
+SIMULATION_KEYS = ("t_end", "formulation", "rtol", "atol", "atol_v", "dt_out", "statics",
                    "keep_jacobian", "linear_solver", "plot")
-SOLVER_OPTIONS = ("formulation", "rtol", "atol", "dt_out")
-DEFAULTS = {"formulation": "ggl", "rtol": 1e-6, "atol": 1e-6, "dt_out": None}
+SOLVER_OPTIONS = ("formulation", "rtol", "atol", "atol_v", "dt_out")
+DEFAULTS = {"formulation": "ggl", "rtol": 1e-6, "atol": 1e-6, "atol_v": None, "dt_out": None}
 # frames of these packages are fmbs's own: an error is reported where the user's code called in
 LIBRARY_DIRS = tuple(Path(__file__).resolve().parents[1] / p for p in ("fmbs", "wheelrail",
                                                                        "fatigue"))
@@ -173,7 +173,8 @@ def run(args):
     Stage.text = f"the run of the model of {script}"
     try:
         res = simulate(system, config["t_end"], formulation=config["formulation"],
-                       rtol=config["rtol"], atol=config["atol"], dt_out=config["dt_out"],
+                       rtol=config["rtol"], atol=config["atol"], atol_v=config["atol_v"],
+                       dt_out=config["dt_out"],
                        keep_jacobian=config.get("keep_jacobian", False),
                        linear_solver=config.get("linear_solver", "dense"), q0=q0, out=h5,
                        progress=True)
@@ -268,6 +269,8 @@ def parser():
     r.add_argument("--formulation", choices=("ggl", "index1"))
     r.add_argument("--rtol", type=float, help="relative tolerance (> 0)")
     r.add_argument("--atol", type=float, help="absolute tolerance (> 0)")
+    r.add_argument("--atol-v", type=float,
+                   help="absolute tolerance of the velocities (> 0; default: --atol)")
     r.add_argument("--dt-out", dest="dt_out", type=float, help="output interval [s] (> 0)")
     r.add_argument("--statics", action="store_true", help="start from static equilibrium")
     r.add_argument("--no-plot", action="store_true")

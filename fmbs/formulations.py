@@ -138,16 +138,18 @@ class MultibodyDAE:
             s[L.sl_lam] = 1.0
         return s
 
-    def absolute_tolerances(self, atol, y0):
-        """atol per component: ``atol`` for q, v (m, rad, m/s, rad/s) and accelerations; for the
-        multipliers (N, N m) ``atol`` times the force scale max(1, |λ0|∞), so that structurally
-        zero reactions (out-of-plane rows of a planar loop) do not hold the error test to
-        round-off."""
+    def absolute_tolerances(self, atol, y0, atol_v=None):
+        """atol per component: ``atol`` for q, v (m, rad, m/s, rad/s; ``atol_v`` for v if
+        given) and accelerations; for the multipliers (N, N m) ``atol`` times the force scale
+        max(1, |λ0|∞), so that structurally zero reactions (out-of-plane rows of a planar
+        loop) do not hold the error test to round-off."""
         L = self.L
         a = np.full(L.n, float(atol))
         lam0 = y0[L.sl_lam]
         force_scale = max(1.0, float(np.abs(lam0).max()) if lam0.size else 1.0)
         a[L.sl_lam] *= force_scale
+        if atol_v is not None:
+            a[L.sl_v] = float(atol_v)
         return a
 
     def index2_mask(self):

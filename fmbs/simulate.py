@@ -71,7 +71,7 @@ def _positive(name, value, unit, allow_inf=False):
 
 
 def check_options(t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, t0=0.0, dt_out=None,
-                  max_step=np.inf, first_step=None, max_order=5):
+                  max_step=np.inf, first_step=None, max_order=5, atol_v=None):
     """Check the options of ``simulate`` before anything runs or is written; returns the
     output times (None for every accepted step). Raises ValueError naming the argument."""
     if formulation not in ("ggl", "index1"):
@@ -85,6 +85,8 @@ def check_options(t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, t0=0.0, dt_
     atol_arr = np.asarray(atol, dtype=float) if not isinstance(atol, str) else None
     if atol_arr is None or not np.all(np.isfinite(atol_arr)) or np.any(atol_arr <= 0):
         raise ValueError(f"`atol` must be positive and finite, got {atol!r}.")
+    if atol_v is not None:
+        _positive("atol_v", atol_v, " [m/s, rad/s]")
     _positive("max_step", max_step, " [s]", allow_inf=True)
     if first_step is not None:
         _positive("first_step", first_step, " [s]")
@@ -100,8 +102,8 @@ def check_options(t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, t0=0.0, dt_
     return output_times(float(t0), float(t_end), dt_out)
 
 
-def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None, v0=None,
-             t0=0.0, dt_out=None, accelerations=False, multipliers=False, out=None,
+def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=None, q0=None,
+             v0=None, t0=0.0, dt_out=None, accelerations=False, multipliers=False, out=None,
              progress=False, max_step=np.inf, first_step=None, max_order=5, events=(),
              keep_jacobian=False, linear_solver="dense", raise_on_failure=True):
     """Integrate ``system`` from ``t0`` to ``t_end`` [s].
@@ -110,6 +112,13 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
     ----------
     formulation : "ggl" (stabilised index 2) or "index1" (acceleration level + projection).
     rtol, atol : tolerances of the error test on positions and velocities.
+    atol_v : absolute tolerance of the velocities [m/s, rad/s] (default ``atol``). A stiff
+        light body (the ICE-1 coach's 300 kg sleepers on their pads and the Hertz contact,
+        about 300 Hz) has a velocity error ω times its displacement error: one ``atol`` for
+        both holds that mode's motion ω times tighter than the positions. Measured on the
+        coach (0.5 s at 300 km/h, rtol 1e-5, atol 1e-7): atol_v 1e-5 takes 2153 steps
+        against 4724, its primary spring forces within 35 N (0.7 % of their range) of a run
+        at rtol 1e-7, atol 1e-9; atol_v 1e-4 takes 1199 steps but is 427 N (8 %) off.
     q0, v0 : initial state (default: the consistent state assembled by finalize()).
     dt_out : output interval [s]; None stores every accepted step.
     accelerations, multipliers : include accelerations / multipliers in the error test.
@@ -145,7 +154,7 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
     """
     t_eval = check_options(t_end, formulation=formulation, rtol=rtol, atol=atol, t0=t0,
                            dt_out=dt_out, max_step=max_step, first_step=first_step,
-                           max_order=max_order)
+                           max_order=max_order, atol_v=atol_v)
     if not isinstance(keep_jacobian, bool):
         raise TypeError(f"`keep_jacobian` must be True or False, got {keep_jacobian!r}.")
     if not isinstance(linear_solver, str) or linear_solver not in LINEAR_SOLVERS:
@@ -159,13 +168,14 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
         "formulation": formulation,
         "rtol": rtol,
         "atol": atol,
+        "atol_v": atol if atol_v is None else atol_v,
         "error_test": {"accelerations": accelerations, "multipliers": multipliers},
         "flexible_bodies": {b.name: b.data.signature() for b in system.model.bodies.values()
                             if hasattr(b, "data") and hasattr(b.data, "signature")},
     })
     try:
         sol, wall = _simulate(system, t_end, t_eval, recording, formulation=formulation,
-                              rtol=rtol, atol=atol, q0=q0, v0=v0, t0=t0,
+                              rtol=rtol, atol=atol, atol_v=atol_v, q0=q0, v0=v0, t0=t0,
                               accelerations=accelerations, multipliers=multipliers,
                               progress=progress, max_step=max_step, first_step=first_step,
                               max_order=max_order, events=events,
@@ -191,7 +201,7 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, q0=None,
     return results
 
 
-def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, q0, v0, t0,
+def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, atol_v, q0, v0, t0,
               accelerations, multipliers, progress, max_step, first_step, max_order, events,
               keep_jacobian, linear_solver):
     """The integration of ``simulate``, every stored point into ``recording``; returns the
@@ -205,7 +215,8 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, q0, 
     dae = MultibodyDAE(system, formulation, accelerations=accelerations,
                        multipliers=multipliers, state=state)
     y0, yp0 = dae.initial_values(q0, v0, t0)
-    for msg in zone_tolerance_warnings(system, rtol, atol, dae.unpack(y0)[1]):
+    for msg in zone_tolerance_warnings(system, rtol, atol if atol_v is None else atol_v,
+                                       dae.unpack(y0)[1]):
         warnings.warn(msg, RuntimeWarning, stacklevel=3)
     info = recording.start(state)
     store_point = recording.store_point
@@ -224,7 +235,8 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, q0, 
                                                 multipliers=multipliers),
             t0, t_end, q0, v0, events, t_eval, store_point,
             dict(rtol=rtol, max_step=max_step, max_order=max_order,
-                 first_step=first_step, jac_yp=jac_yp, linear_solver=linear_solver), atol)
+                 first_step=first_step, jac_yp=jac_yp, linear_solver=linear_solver),
+            (atol, atol_v))
         info["switches"] = [dict(t=t, element=e, state=st, direction=d)
                             for t, e, st, d in switches.log]
         sol.t_events = user_t_events
@@ -234,7 +246,7 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, q0, 
         if t_eval is not None:  # solve_dae stores t0 itself only when t_eval is None
             store(t0, y0, yp0)
             t_eval = t_eval[1:]
-        options = dict(rtol=rtol, atol=dae.absolute_tolerances(atol, y0),
+        options = dict(rtol=rtol, atol=dae.absolute_tolerances(atol, y0, atol_v),
                        error_scale=dae.error_scale(), index2=dae.index2_mask(),
                        max_step=max_step, max_order=max_order, first_step=first_step,
                        component_names=dae.component_names(), t_eval=t_eval, callback=store,
@@ -297,7 +309,7 @@ def _add_stats(stats, new):
 
 
 def _integrate_switched(switches, system, formulation, dae_options, t0, t_end, q, v, events,
-                        t_eval, store_point, options, atol):
+                        t_eval, store_point, options, tolerances):
     """Integrate segment by segment between stick/slip switches (switching.py): each segment
     is a DAE with the rows of the sticking elements, started from a consistent state; the
     switch events are terminal, the user's events are located in every segment. While a
@@ -359,7 +371,8 @@ def _integrate_switched(switches, system, formulation, dae_options, t0, t_end, q
             break
         error_scale = dae.error_scale()
         error_scale[dae.L.sl_lam][switches.margin_multipliers(rows)] = 1.0
-        common = dict(rtol=options["rtol"], atol=dae.absolute_tolerances(atol, y0),
+        common = dict(rtol=options["rtol"],
+                      atol=dae.absolute_tolerances(tolerances[0], y0, tolerances[1]),
                       error_scale=error_scale, index2=dae.index2_mask(),
                       max_step=min(options["max_step"], switches.zone_max_step(t, q, v)),
                       max_order=options["max_order"], first_step=options["first_step"],

@@ -156,7 +156,11 @@ PARAMETERS = dict(
 #: ``dict(PARAMETERS, **FIG19_AS_PRINTED)``
 FIG19_AS_PRINTED = dict(arm_d=(1e6, 1e6, 1e6, 1e5, 10.0, 1e5), elastomer_d=(6e4, 6e4, 0.0),
                         longitudinal_damping=500.0)
-SIMULATION = dict(t_end=4.0, formulation="ggl", rtol=1e-5, atol=1e-7, dt_out=0.01,
+#: the sleepers' velocities (about 300 Hz on their pads and the Hertz contact) set the step
+#: with one atol for q and v (benchmarks/coach_rtf.py); atol_v = 1e-5 m/s halves the steps
+#: and keeps the primary spring forces within 0.7 % of their range of a run at rtol 1e-7,
+#: atol 1e-9 (fmbs.simulate's atol_v)
+SIMULATION = dict(t_end=4.0, formulation="ggl", rtol=1e-5, atol=1e-7, atol_v=1e-5, dt_out=0.01,
                   keep_jacobian=True,
                   plot=["force/contact_11/lateral_displacement",
                         ["force/primary_11l/wrench:fz", "force/primary_11r/wrench:fz"],

@@ -50,7 +50,7 @@ from models import ice1_coach
 OUT = Path("out/validation/ice1_coach")
 STABILITY_CACHE = Path("out/validation/ice1_stability/result.json")
 DT_OUT = 0.005        # [s] output interval (200 Hz: the primary-spring loads reach ~30 Hz)
-TOLERANCES = dict(rtol=1e-5, atol=1e-7, keep_jacobian=True)  # as models/ice1_coach.SIMULATION
+TOLERANCES = {k: ice1_coach.SIMULATION[k] for k in ("rtol", "atol", "atol_v", "keep_jacobian")}
 T_SKIP = 0.5          # [s] left out of the statistics (start from the static state)
 SCENARIOS = (1, 2, 3)
 STATS = ("min_of_mins", "max_of_aves", "max_of_maxs")

@@ -33,6 +33,8 @@ def test_simulate_with_dt_out_stores_t_end(t_end, pendulum):
     ("max_order", 6, "`max_order` must be an integer in 1..5"),
     ("formulation", "index3", "`formulation` must be 'ggl' or 'index1'"),
     ("rtol", "1e-6", "`rtol` must be a positive"),
+    ("atol_v", 0.0, "`atol_v` must be a positive"),
+    ("atol_v", float("inf"), "`atol_v` must be a positive"),
 ])
 def test_bad_options_are_refused_by_name(option, value, match):
     with pytest.raises(ValueError, match=match):
@@ -65,3 +67,27 @@ def test_keep_jacobian_conserves_energy_with_fewer_jacobians(pendulum):
 def test_keep_jacobian_must_be_a_bool(pendulum):
     with pytest.raises(TypeError, match="`keep_jacobian` must be True or False"):
         fmbs.simulate(pendulum(), 0.1, keep_jacobian="yes")
+
+
+def test_velocity_tolerance_of_a_stiff_oscillator():
+    """A 1 kg mass on a 300 Hz spring (ω = 1885 rad/s), x(t) = x0 cos ωt, x0 = 0.1 mm: its
+    velocity is ω times its displacement, so atol = 1e-9 on both holds v to a 1885 times
+    tighter error than x. With atol_v = ω atol the run takes fewer steps (measured 211
+    against 368) and its displacement error against the closed form grows with the looser
+    test (measured 1.5e-7 m against 2.9e-8 m over 6 periods) but stays below 0.5 % of x0;
+    the run records atol_v."""
+    w = 2 * np.pi * 300.0
+    x0 = 1e-4
+    model = fmbs.Model("stiff_oscillator", gravity=(0, 0, 0))
+    body = model.add_body("mass", mass=1.0, inertia=(1, 1, 1), position=(0, 0, x0))
+    model.add_prismatic("guide", model.ground.add_marker("rail"), body.add_marker("slider"))
+    model.add_spring_damper("spring", model.ground.add_marker("top", (0, 0, 1.0)),
+                            body.marker("slider"), stiffness=w * w, free_length=1.0)
+    s = model.finalize()
+    runs = [fmbs.simulate(s, 0.02, rtol=1e-6, atol=1e-9, atol_v=av, dt_out=2e-4)
+            for av in (None, w * 1e-9)]
+    err = [np.abs(r.q[:, 2] - x0 * np.cos(w * r.t)).max() for r in runs]
+    assert err[0] < err[1] < 5e-3 * x0
+    assert runs[1].info["stats"]["n_steps"] < runs[0].info["stats"]["n_steps"]
+    assert runs[1].info["atol_v"] == pytest.approx(w * 1e-9)
+    assert runs[0].info["atol_v"] == 1e-9

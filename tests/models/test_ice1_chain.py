@@ -22,7 +22,7 @@ def test_durability_config_runs_on_a_short_run(tmp_path):
     s = ice1_chain.build_model(t_end=0.1).finalize()
     h5 = tmp_path / f"{s.name}.h5"
     simulate(s, 0.1, **{k: ice1_chain.SIMULATION[k] for k in ("formulation", "rtol", "atol",
-                                                              "dt_out")}, out=h5)
+                                                              "atol_v", "dt_out")}, out=h5)
     raw = tomllib.loads((ROOT / "examples" / "durability_ice1.toml").read_text())
     raw["output"] = str(tmp_path / "report")
     raw["model"]["script"] = str(ROOT / "models" / "ice1_chain.py")
