@@ -6,9 +6,9 @@ derived from the simulated loads.
 Each (adaptation, scenario) is a separate run, streamed to
 ``out/validation/ice1_coach/<adaptation>_s<k>.h5`` (a temporary file renamed when the run has
 finished, so a failed run leaves a good file untouched) and reused unless ``--rerun``;
-``--short`` runs ``scenario(k, short=True)`` (curves cut to a quarter), ``--track flexible``
-the rails on pads. The statistics skip the first T_SKIP seconds (the start from the static
-state on perfect rails).
+``--short`` runs ``scenario(k, short=True)`` (curves cut to a quarter), ``--track rigid``
+the elastic contact on rigid rails (the default is the model's sleeper track). The
+statistics skip the first T_SKIP seconds (the start from the static state on perfect rails).
 
 - Tables 7/8 (trailing-arm bushing, front/rear bogie) and 9/10 (elastomeric primary spring):
   per scenario the min of the minima, max of the time averages and max of the maxima over the
@@ -31,7 +31,7 @@ state on perfect rails).
   mix.
 - Critical speeds: read from validation/ice1_stability.py's cache if it exists.
 
-    python -m validation.ice1_coach [--json] [--short] [--rerun] [--track rigid|flexible]
+    python -m validation.ice1_coach [--json] [--short] [--rerun] [--track flexible|rigid]
         [--available] [--case bearings:1 ...]
 """
 
@@ -121,20 +121,21 @@ DIFFERENCES = (
     "are not simulated); the track layouts are built from the text (Figs. 9-11 carry no "
     "numbers), with cant for 0.654 m/s² and ERRI B176 low-level irregularities of our own "
     "seed, so single peaks (min of mins, max of maxs) are not comparable sample by sample.",
-    "Track: the default run is elastic Hertz contact on rigid rails (track='rigid'); the "
-    "paper has pads of 44/18 kN/mm and 400/100 kN s/m under each rail (track='flexible').",
+    "Track: the default run has the paper's pads of 44/18 kN/mm and 400/100 kN s/m under "
+    "each rail, a sleeper per wheelset (track='flexible'); on rigid rails (track='rigid') "
+    "the wheelsets bounce on the lightly damped Hertz contact and lift off.",
 )
 
 
 # ---------------------------------------------------------------- runs
 
-def case_path(adaptation, k, *, short=False, track="rigid", out=OUT):
+def case_path(adaptation, k, *, short=False, track="flexible", out=OUT):
     """File of the run of ``adaptation`` in scenario ``k``."""
-    tag = ("_short" if short else "") + ("" if track == "rigid" else f"_{track}")
+    tag = ("_short" if short else "") + ("" if track == "flexible" else f"_{track}")
     return Path(out) / f"{adaptation}_s{k}{tag}.h5"
 
 
-def run_case(adaptation, k, *, short=False, track="rigid", rerun=False, out=OUT):
+def run_case(adaptation, k, *, short=False, track="flexible", rerun=False, out=OUT):
     """Run (or reuse) one case; returns the path of its finished results file."""
     path = case_path(adaptation, k, short=short, track=track, out=out)
     if path.exists() and not rerun:
@@ -379,7 +380,7 @@ def plot_runs(elastomer_runs, bearing_runs, out=OUT):
 
 # ---------------------------------------------------------------- report
 
-def run(*, short=False, rerun=False, track="rigid", out=OUT, plots=True, available=False):
+def run(*, short=False, rerun=False, track="flexible", out=OUT, plots=True, available=False):
     """Every case (run or reused; ``available``: only the finished files, none run) and the
     comparison as a JSON-ready dict."""
     runs = {a: {} for a in ice1_coach.ADAPTATIONS}
@@ -465,7 +466,7 @@ def main(argv=None):
     p.add_argument("--json", action="store_true")
     p.add_argument("--short", action="store_true", help="scenario(k, short=True)")
     p.add_argument("--rerun", action="store_true", help="rerun finished cases")
-    p.add_argument("--track", choices=ice1_coach.TRACKS, default="rigid")
+    p.add_argument("--track", choices=ice1_coach.TRACKS, default="flexible")
     p.add_argument("--available", action="store_true",
                    help="report the finished cases only, run none")
     p.add_argument("--case", action="append", default=[], metavar="ADAPTATION:K",
