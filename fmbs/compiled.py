@@ -366,6 +366,19 @@ def residual_jit(t, y, yp, args, out):
 
 
 @njit(cache=True)
+def _g_entry(G_blk, G_body, G_mod, row, c3, nv_rigid):
+    """(velocity column, value) of entry ``c3`` of constraint row ``row`` of the compact G
+    (6 columns per body of the row's two, then the modal columns); column −1 where the row
+    has no such body."""
+    if c3 < 12:
+        b = G_body[row, c3 // 6]
+        if b < 0:
+            return -1, 0.0
+        return 6 * b + c3 % 6, G_blk[row, c3 // 6, c3 % 6]
+    return nv_rigid + c3 - 12, G_mod[row, c3 - 12]
+
+
+@njit(cache=True)
 def jacobian_jit(t, y, yp, cj, args, Jout):
     """dF/dy + cj dF/dy′ as formulations.MultibodyDAE.jacobian, compiled (``Jout`` is the
     integrator's Fortran-ordered view of its matrix)."""
@@ -448,16 +461,8 @@ def jacobian_jit(t, y, yp, cj, args, Jout):
     for rr in range(m):
         row = keep[rr]
         for c3 in range(12 + nf):
-            if c3 < 12:
-                b = G_body[row, c3 // 6]
-                if b < 0:
-                    continue
-                c2 = 6 * b + c3 % 6
-                g = G_blk[row, c3 // 6, c3 % 6]
-            else:
-                c2 = nv_rigid + c3 - 12
-                g = G_mod[row, c3 - 12]
-            if g != 0.0:
+            c2, g = _g_entry(G_blk, G_body, G_mod, row, c3, nv_rigid)
+            if c2 >= 0 and g != 0.0:
                 Jout[dyn + c2, o_lam + rr] = g
                 if ggl == 0:
                     if with_acc == 1:
@@ -545,16 +550,9 @@ def jacobian_yp_jit(t, y, yp, cj, args, Bout):
         for rr in range(keep.size):
             row = keep[rr]
             for c3 in range(12 + nf):
-                if c3 < 12:
-                    b = G_body[row, c3 // 6]
-                    if b < 0:
-                        continue
-                    c2 = 6 * b + c3 % 6
-                    g = G_blk[row, c3 // 6, c3 % 6]
-                else:
-                    c2 = nv_rigid + c3 - 12
-                    g = G_mod[row, c3 - 12]
-                Bout[o_lam + rr, o_v + c2] += g
+                c2, g = _g_entry(G_blk, G_body, G_mod, row, c3, nv_rigid)
+                if c2 >= 0:
+                    Bout[o_lam + rr, o_v + c2] += g
 
 
 @njit(cache=True)
