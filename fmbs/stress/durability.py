@@ -45,7 +45,7 @@ import fatigue
 
 from .correction import MeanStressCorrection
 from .durability_model import ConfigError
-from .mix import Condition, operational_mix
+from .mix import SHARE_TOL, Condition, operational_mix
 from .stress_matrix import StressMatrix, stress_history
 from .time_domain import time_domain_fatigue
 
@@ -153,6 +153,10 @@ def read_config(config_or_path) -> Config:
                 raise ConfigError(f"{file}: {where} lacks the key `history`.")
             parsed.append((str(c["name"]), _file(base, c["history"], f"{where}: `history`",
                                                  file), speed, share))
+    km = {str(c["name"]): c["km_share"] for c in conds if "km_share" in c}
+    if km and abs(sum(km.values()) - 1.0) > SHARE_TOL:  # as operational_mix, but before the runs
+        raise ConfigError(f"{file}: the km shares {km} sum to {sum(km.values()):.6g}, not 1 "
+                          "(each is km of the condition per km of service).")
     sn = dict(raw["sn"])
     miner = sn.pop("miner", None)
     if miner not in fatigue.MINER_RULES:

@@ -104,6 +104,7 @@ def test_damage_per_km_equals_the_library_chain(run):
     (('method = "D"', 'method = "A"'), "method A needs the loads of a rigid-body model"),
     (('spectral = "dirlik"', 'spectral = "rayleigh"'), "`spectral` must be one of"),
     (('km_share = 0.3', 'km_share = 0.3\nquasi_static = true'), "goes with `max_excitation_hz`"),
+    (('km_share = 0.3', 'km_share = 0.2'), r"km shares .* sum to 0.9, not 1"),
 ])
 def test_model_route_errors(run, change, message):
     folder, _ = run
