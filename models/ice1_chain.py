@@ -9,10 +9,10 @@ Frączek §3) → damage and life in km (examples/durability_ice1.toml)::
 The run: adaptation 1 (bearings) at 300 km/h on the straight start of scenario 3 of GEARBODIES
 D4.2 Table 6 (ERRI B176 low-level irregularities faded in over the first 30 m), T_END seconds,
 output every 2 ms (20 points per cycle of the 9.5 Hz bending mode, so that rainflow sees its
-peaks). Time of ``fmbs run`` (2 cores shared with other jobs, load 7–9): from a cold numba
-cache 12 min 24 s wall, 3 min 48 s CPU; warm 3 min 24 s wall, 49 s CPU (8580 steps, 1854
-rejected); ``fmbs durability`` 23 s wall, 7 s CPU. The 2-minute target of issue 16 needs
-the coach's integrator speed-up (another branch) and less compilation.
+peaks). Time (the shared two-core machine, a fresh clone, README "Set-up"): ``fmbs run``
+2 min 34 s from a cold numba cache, of which the run 23 s (4958 steps, 1066 rejected); warm,
+the run 16 s and ``fmbs durability`` (both conditions of the example) about 40 s. The
+2-minute target of issue 16 for the first run is not met yet.
 """
 
 import numpy as np
@@ -23,7 +23,7 @@ T_END = 1.0   # [s] 83 m at 300 km/h
 
 
 def build_model(t_end=None):
-    """The flexible coach of scenario 3 (bearings, rigid track), its track frames laid out
+    """The flexible coach of scenario 3 (bearings, the sleeper track), its track frames laid out
     for ``t_end`` [s] (default T_END)."""
     return coach.build_model("bearings", scenario_number=3, carbody="flexible",
                              t_end=T_END if t_end is None else t_end)
