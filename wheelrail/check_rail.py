@@ -51,7 +51,7 @@ from numba import njit
 from fmbs.forces.user import UserOutputs
 from fmbs.rotations import quaternion_from_rotation_vector, rotation_matrix
 
-from .contact import _frame_block, _frame_motion
+from .contact import _frame_block, wheelset_velocities
 from .fastsim import BOUND_ELLIPTIC, fastsim_jit, flexibilities_jit
 from .kalker import kalker_linear_jit
 
@@ -194,15 +194,7 @@ def evaluate_at(t, x, xd, p, w, out):
         w[k] = 0.0
     for k in range(N_OUT):
         out[k] = 0.0
-    frame = np.empty(7)
-    if _frame_motion(p, t, frame):
-        vW = xd[0:3] + frame[0:3] + np.cross(frame[3:6], x[0:3])
-        Om = xd[3:6] + frame[3:6] + xd[6:9]
-        s_track = frame[6] + x[0]
-    else:
-        vW = xd[0:3].copy()
-        Om = xd[3:6] + xd[6:9]
-        s_track = x[0]
+    vW, Om, s_track = wheelset_velocities(p, t, x, xd)
     active, recess, drecess = _recess(p, s_track)
     if not active:
         return

@@ -472,6 +472,20 @@ def _creep_linear(a, b, G, C11, C22, C23, nux, nuy, phi, N, mu):
 
 
 @njit(cache=True)
+def wheelset_velocities(p, t, x, xd):
+    """(velocity [m/s] and angular velocity [rad/s] of the wheelset centre, track coordinate s
+    [m]) from its coordinates x, xd relative to the track marker: with a moving track frame
+    (``_frame_motion``) the frame's velocity, its angular velocity × x and its s are added;
+    Ω holds the spin rate xd[6:9]."""
+    frame = np.empty(7)
+    if _frame_motion(p, t, frame):
+        vW = xd[0:3] + frame[0:3] + _cross(frame[3:6], x[0:3])
+        Om = xd[3:6] + frame[3:6] + xd[6:9]
+        return vW, Om, frame[6] + x[0]
+    return xd[0:3].copy(), xd[3:6] + xd[6:9], x[0]
+
+
+@njit(cache=True)
 def _cross(a, b):
     """a × b of 3-vectors, a new array (numba's np.cross, whose general form costs 4 s of
     compilation; the same operations, so the same rounding)."""
@@ -512,15 +526,7 @@ def evaluate_at(t, x, xd, p, w, out, N_rigid=0.0):
     y, z = x[1], x[2]
     R = rotation_matrix(quaternion_from_rotation_vector(x[3:6]))
     roll = x[3]
-    frame = np.empty(7)
-    if _frame_motion(p, t, frame):
-        vW = xd[0:3] + frame[0:3] + _cross(frame[3:6], x[0:3])
-        Om = xd[3:6] + frame[3:6] + xd[6:9]
-        s_track = frame[6] + x[0]
-    else:
-        vW = xd[0:3].copy()
-        Om = xd[3:6] + xd[6:9]
-        s_track = x[0]
+    vW, Om, s_track = wheelset_velocities(p, t, x, xd)
     V = vW[0]
     Vr = max(abs(V), v_min)
     rail = np.empty(8)
