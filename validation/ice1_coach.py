@@ -5,7 +5,8 @@ derived from the simulated loads.
 
 Each (adaptation, scenario) is a separate run, streamed to
 ``out/validation/ice1_coach/<adaptation>_s<k>.h5`` (a temporary file renamed when the run has
-finished, so a failed run leaves a good file untouched) and reused unless ``--rerun``;
+finished, so a failed run leaves a good file untouched) and reused unless ``--rerun`` or its
+key (model code, parameters, settings: ``case_key``) has changed;
 ``--short`` runs ``scenario(k, short=True)`` (curves cut to a quarter), ``--track rigid``
 the elastic contact on rigid rails (the default is the model's sleeper track). The
 statistics skip the first T_SKIP seconds (the start from the static state on perfect rails).
@@ -36,6 +37,7 @@ statistics skip the first T_SKIP seconds (the start from the static state on per
 """
 
 import argparse
+import hashlib
 import importlib.util
 import json
 import os
@@ -135,10 +137,26 @@ def case_path(adaptation, k, *, short=False, track="flexible", out=OUT):
     return Path(out) / f"{adaptation}_s{k}{tag}.h5"
 
 
+def case_key(adaptation, k, *, short=False, track="flexible"):
+    """The key of a case's run: the case, ice1_coach.PARAMETERS and SIMULATION, the source
+    of models/ice1_coach.py and the settings here (SHA-256, 16 hex digits)."""
+    settings = (adaptation, k, short, track, sorted((n, repr(v)) for n, v in
+                                                    ice1_coach.PARAMETERS.items()),
+                sorted((n, repr(v)) for n, v in TOLERANCES.items()), DT_OUT,
+                Path(ice1_coach.__file__).read_bytes())
+    return hashlib.sha256(repr(settings).encode()).hexdigest()[:16]
+
+
 def run_case(adaptation, k, *, short=False, track="flexible", rerun=False, out=OUT):
-    """Run (or reuse) one case; returns the path of its finished results file."""
+    """Run (or reuse) one case; returns the path of its finished results file. A finished
+    run is reused only while its key (:func:`case_key`, in ``<file>.key``) is the current
+    one: a changed model or setting reruns it (the old file stays until the new one has
+    finished)."""
     path = case_path(adaptation, k, short=short, track=track, out=out)
-    if path.exists() and not rerun:
+    key = case_key(adaptation, k, short=short, track=track)
+    key_file = path.with_suffix(".key")
+    if (path.exists() and not rerun and key_file.exists()
+            and key_file.read_text().strip() == key):
         return path
     path.parent.mkdir(parents=True, exist_ok=True)
     sc = ice1_coach.scenario(k, short=short)
@@ -147,6 +165,7 @@ def run_case(adaptation, k, *, short=False, track="flexible", rerun=False, out=O
     tmp = path.with_suffix(".part.h5")
     fmbs.simulate(system, sc.t_end, formulation="ggl", dt_out=DT_OUT, out=tmp, **TOLERANCES)
     os.replace(tmp, path)
+    key_file.write_text(key + "\n")
     return path
 
 

@@ -181,3 +181,17 @@ def test_run_check_flags_a_derailment():
     assert c["max_lateral_displacement_mm"] == pytest.approx(300.0)
     assert c["wheel_lift_fraction"] == pytest.approx(100 / 3501)
     assert not c["on_track"]
+
+
+def test_a_cached_run_is_keyed_by_the_model_and_settings(monkeypatch):
+    """A finished case is reused only under its key: another parameter value, scenario or
+    track gives another key (so a changed model reruns instead of reporting a stale run)."""
+    from models import ice1_coach
+    from validation import ice1_coach as v
+
+    key = v.case_key("elastomers", 3)
+    assert key == v.case_key("elastomers", 3) and len(key) == 16
+    assert key != v.case_key("elastomers", 2) and key != v.case_key("bearings", 3)
+    assert key != v.case_key("elastomers", 3, track="rigid")
+    monkeypatch.setitem(ice1_coach.PARAMETERS, "mu", 0.3)
+    assert v.case_key("elastomers", 3) != key
