@@ -91,7 +91,7 @@ class InterfaceLoads:
             X, Xd = np.zeros((fam.n, nx)), np.zeros((fam.n, nxd))
             fam.coordinates(st, X, Xd)
             W = np.zeros((fam.n, nw))
-            fam.law(st, X, Xd, W, np.zeros((fam.n, nw, nx)), np.zeros((fam.n, nw, nxd)))
+            fam.wrench(st, X, Xd, W)
             fam.apply(st, W, f)
         R = s._R[self.b]
         out = np.zeros((len(self.markers), 6))

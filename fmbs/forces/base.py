@@ -173,6 +173,13 @@ class ForceFamily:
         (n × n_w × n_xd)."""
         raise NotImplementedError
 
+    def wrench(self, st, X, Xd, W):
+        """The law output w (n × n_w) at (X, Xd) alone, where its derivatives are not needed
+        (interface loads, input maps); ``law`` with scratch derivatives unless a family whose
+        derivatives are dear (user functions: central differences) overrides it."""
+        nx, nxd, nw = self.law_shape
+        self.law(st, X, Xd, W, np.zeros((self.n, nw, nx)), np.zeros((self.n, nw, nxd)))
+
     def apply(self, st, W, f):
         """Add the generalised forces of the law outputs W (n × n_w) at the marker states to
         ``f`` (n_bodies × 6); linear in W."""

@@ -110,10 +110,11 @@ def _user_coordinates_jit(mi, mj, mb, P, A, V, W, R, w_B, w_C, X, Xd):
 
 @njit(cache=True)
 def _user_law_jit(fun_addr, fun_idx, params, lam_rows, lam_offsets, in_slots, in_offsets, in_at,
-                  t, lam, fvals, X, Xd, Wl, Wx, Wxd):
-    """The user functions' wrenches at (X, Xd) and their derivatives by central differences
-    of the function at the element, steps h = DIFF_STEP·max(1, |x_k|) (truncation O(h²),
-    round-off O(ε/h): about 1e-10 relative for a smooth law)."""
+                  t, lam, fvals, X, Xd, Wl, Wx, Wxd, derivatives):
+    """The user functions' wrenches at (X, Xd) and, if ``derivatives``, their derivatives by
+    central differences of the function at the element, steps h = DIFF_STEP·max(1, |x_k|)
+    (truncation O(h²), round-off O(ε/h): about 1e-10 relative for a smooth law): 31 calls of
+    the function per element against 1 without."""
     w = np.empty(6)
     wp = np.empty(6)
     xx = np.empty(6)
@@ -127,6 +128,8 @@ def _user_law_jit(fun_addr, fun_idx, params, lam_rows, lam_offsets, in_slots, in
         fun(t, X[e], Xd[e], lam_e, p, w)
         for a in range(6):  # element loops: a slice assignment compiles numba's shape checks
             Wl[e, a] = w[a]
+        if not derivatives:
+            continue
         for c in range(15):
             for a in range(6):
                 xx[a] = X[e, a]
@@ -403,12 +406,20 @@ class UserForce(ForceFamily):
         Wxd[:] = 0.0
         _user_law_jit(self.fun_addr, self.fun_idx, st.user_params, self.lam_rows,
                       self.lam_offsets, self.in_slots, self.in_offsets, self.in_at,
-                      float(st.t), st.lam, st.fvals, X, Xd, W, Wx, Wxd)
+                      float(st.t), st.lam, st.fvals, X, Xd, W, Wx, Wxd, True)
+
+    def wrench(self, st, X, Xd, W):
+        """The user functions' wrenches alone: one call of each function, not 31."""
+        nx, nxd, nw = self.law_shape
+        _user_law_jit(self.fun_addr, self.fun_idx, st.user_params, self.lam_rows,
+                      self.lam_offsets, self.in_slots, self.in_offsets, self.in_at,
+                      float(st.t), st.lam, st.fvals, X, Xd, W, np.zeros((self.n, nw, nx)),
+                      np.zeros((self.n, nw, nxd)), False)
 
     def input_map(self, st, X, Xd, slots):
         """∂w/∂u: central differences of the law in the inputs' values u (their rates held),
         step DIFF_STEP·max(1, |u|)."""
-        nx, nxd, nw = self.law_shape
+        nw = self.law_shape[2]
         out = np.zeros((self.n, nw, len(slots)))
         for i, slot in enumerate(slots):
             if slot not in self.in_slots:
@@ -420,8 +431,7 @@ class UserForce(ForceFamily):
                 fvals = st.fvals.copy()
                 fvals[slot, 0] = value
                 Wl = np.zeros((self.n, nw))
-                self.law(st._replace(fvals=fvals), X, Xd, Wl, np.zeros((self.n, nw, nx)),
-                         np.zeros((self.n, nw, nxd)))
+                self.wrench(st._replace(fvals=fvals), X, Xd, Wl)
                 W.append(Wl)
             out[:, :, i] = (W[0] - W[1]) / ((u + h) - (u - h))
         return out
