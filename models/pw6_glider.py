@@ -12,12 +12,12 @@ MITC4) at each of ``n_along`` + 1 stations from the nose (x = 0) to the tail (x 
 two-seat tandem cabin; the paper gives no width) centred on z = 0, rounded over the first
 X_NOSE along a quarter ellipse from NOSE_SCALE of those radii at the nose, which a flat cap of
 ``n_around`` triangles (DKT) closes; the boom tapers linearly to TAIL_RADIUS at the tail, its
-top line level with the pod's, its end open (the empennage's RBE2 ties the last rings). Default 24 × 84 = 2016 quads (the
-paper: 2125 quad shells). Duralumin 2024-T3 (E = 73.1 GPa, ν = 0.33, ρ = 2780 kg/m³, handbook
-values; the paper: "the material of the fuselage is duralumin"), skin thickness THICKNESS_POD
-in the pod and THICKNESS_BOOM in the boom: the smeared skin, frames and stringers of a metal
-fuselage of this size (engineering judgement; the paper gives none), which makes the shell
-SHELL_MASS_HINT ≈ 80 kg.
+top line level with the pod's, its end open (the empennage's RBE2 ties the last rings).
+Default 24 × 84 = 2016 quads (the paper: 2125 quad shells). Duralumin 2024-T3 (E = 73.1 GPa,
+ν = 0.33, ρ = 2780 kg/m³, handbook values; the paper: "the material of the fuselage is
+duralumin"), skin thickness THICKNESS_POD in the pod and THICKNESS_BOOM in the boom: the
+smeared skin, frames and stringers of a metal fuselage of this size (engineering judgement;
+the paper gives none); the shell weighs 73.4 kg.
 
 Interface nodes (own ids ``NODE_IDS``, each an RBE2 independent node tied to a patch of shell
 nodes, or an RBE3 reference node for the seats; the paper: "rigid-body elements (RBE) to model
@@ -43,10 +43,7 @@ external fixing points"):
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
-import time
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -417,3 +414,39 @@ def build(n_modes=N_MODES, *, mesh=None, rigid=False, lift=True, ground=True,
         ground_z = float(axle[2] - R_MAIN - sink_rate * t_touch)
         _add_ground(m, ground_z)
     return Glider(m, fus, data, float(L), float(T), float(mass), cg, ground_z, eq)
+
+
+#: 3-2-1 supports of the force-based methods A and B {node id: NASTRAN components}: at the
+#: gear (pivot: x, y, z; front wheel: y, z; wing node: y, for the roll) and, for B, a second
+#: set at the wing and the tail (Arczewski & Frączek §5.6: "in method B several variants of
+#: statically determined supports have always been investigated")
+SUPPORTS = {"gear": {NODE_IDS["pivot"]: "123", NODE_IDS["front_wheel"]: "23",
+                     NODE_IDS["wing"]: "2"},
+            "wing_tail": {NODE_IDS["wing"]: "123", NODE_IDS["tail"]: "23",
+                          NODE_IDS["pivot"]: "2"}}
+
+
+def marker_nodes():
+    """{marker on the fuselage: FE node id} of :func:`build` (for fmbs.stress.BodyStress)."""
+    return {**NODE_IDS, "pivot_axis": NODE_IDS["pivot"]}
+
+
+def build_model(n_modes=N_MODES, *, mesh=None, rigid=False):
+    """The fmbs.Model of :func:`build` (what ``fmbs run models/pw6_glider.py`` runs)."""
+    return build(n_modes, mesh=mesh, rigid=rigid).model
+
+
+def stress_bodies():
+    """{body name: fmbs.stress.BodyStress} of :func:`build_model` for ``fmbs durability``:
+    the fuselage with its FE model, N_MODES modes and every marker at its node."""
+    from fmbs.stress.recovery import BodyStress
+
+    fus, full = fuselage_body()
+    return {BODY: BodyStress(fus.model, full.truncated(N_MODES), marker_nodes(),
+                             supports=SUPPORTS["gear"])}
+
+
+#: ``fmbs run models/pw6_glider.py``: the landing from the in-flight trim
+SIMULATION = {"t_end": T_END, "dt_out": 0.002, "statics": False,
+              "plot": [["force/tyre_main/force", "force/tyre_front/force"],
+                       ["force/absorber/force"], ["body/fuselage/position:z"]]}
