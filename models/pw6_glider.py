@@ -221,6 +221,10 @@ PILOT_HEIGHT = 0.25    # [m] a pilot's centre of mass above the seat node
 GEAR_MASS = 12.0       # [kg] bellcrank (4 kg) and 5.00-5 main wheel (8 kg)
 GEAR_INERTIA = (0.3, 0.5, 0.3)  # [kg m²] about its centre of mass (at the axle)
 R_MAIN, R_FRONT = 0.18, 0.13  # [m] tyre radii: 5.00-5 main, 4.00-4 front wheel
+#: [m] both tyres' compression in the rest pose (the start of the static solve: an open
+#: contact has no stiffness, so Newton needs both closed)
+REST_COMPRESSION = 0.01
+FRONT_GAP = Z_FRONT - R_FRONT - (Z_PIVOT + ARM[1] - R_MAIN)  # [m] front wheel above ground
 #: [N/m], [N s/m] radial tyre laws: linear, never pulling (fmbs bump stop without clearance);
 #: 5.00-5 at 2.5 bar about 23 mm under the static main wheel load (judgement)
 K_TYRE_MAIN, C_TYRE_MAIN = 2.0e5, 500.0
@@ -314,8 +318,8 @@ def _add_glider(m, data, poses, velocity, lift, tail_load, t_touch=None):
     eta = poses.get("eta")
     fus = m.add_flexible_body(BODY, data, position=r, orientation=R, velocity=vel,
                               eta=None if eta is None or data.n_modes == 0 else eta)
-    mk = {k: fus.add_marker(k, node=NODE_IDS[k]) for k in NODE_IDS}
-    piv = fus.add_marker("pivot_axis", node=NODE_IDS["pivot"], z_axis=(0.0, 1.0, 0.0))
+    mk = {k: fus.add_marker(k, node=NODE_IDS[k]) for k in NODE_IDS if k != "pivot"}
+    piv = fus.add_marker("pivot", node=NODE_IDS["pivot"], z_axis=(0.0, 1.0, 0.0))
     for i, x in enumerate(X_SEATS):
         name = ("pilot_front", "pilot_rear")[i]
         r, R = pose(name, np.array([x, 0.0, Z_SEAT + PILOT_HEIGHT]))
@@ -377,6 +381,27 @@ def trim(data, lift, tail_load):
     return s, static_equilibrium(s)
 
 
+def rest_pose():
+    """{body: (frame origin, R)} of the glider at rest on both wheels: the design pose pitched
+    nose down about the main wheel's contact point until the front tyre touches too (both
+    tyres unloaded; the front wheel is FRONT_GAP above the ground in the level pose). On
+    frictionless ground nothing holds x, y, roll and yaw (a glider at rest leans on a wing
+    tip), so :func:`build` with ``lift=False`` holds the fuselage in its plane of symmetry
+    (a planar joint) at its x (a motion), which carry no load under vertical forces."""
+    main = axle_position() - np.array([0.0, 0.0, R_MAIN])
+    front = np.array([X_FRONT, 0.0, Z_FRONT - R_FRONT])
+    d = front - main
+    phi = math.atan(d[2] / d[0])           # about +y; (Ry d)_z = cos φ (d_z − tan φ d_x) = 0
+    c, s_ = math.cos(phi), math.sin(phi)
+    Ry = np.array([[c, 0.0, s_], [0.0, 1.0, 0.0], [-s_, 0.0, c]])
+    out = {}
+    for name, r in ((BODY, np.zeros(3)), ("main_gear", np.array([X_PIVOT, 0.0, Z_PIVOT])),
+                    ("pilot_front", np.array([X_SEATS[0], 0.0, Z_SEAT + PILOT_HEIGHT])),
+                    ("pilot_rear", np.array([X_SEATS[1], 0.0, Z_SEAT + PILOT_HEIGHT]))):
+        out[name] = (main + Ry @ (r - main), Ry)
+    return out
+
+
 def build(n_modes=N_MODES, *, mesh=None, rigid=False, lift=True, ground=True,
           sink_rate=SINK_RATE, t_touch=T_TOUCH, n_fixed=N_FIXED):
     """The :class:`Glider` landing: ``n_modes`` elastic modes (``rigid=True``: the body of
@@ -405,14 +430,25 @@ def build(n_modes=N_MODES, *, mesh=None, rigid=False, lift=True, ground=True,
     if lift:
         s_trim, eq = trim(data, L, T)
         poses = _poses(s_trim, eq.q, data)
+    else:
+        poses = rest_pose()
     m = fmbs.Model("pw6_glider", gravity=(0.0, 0.0, -GRAVITY))
     _add_glider(m, data, poses, sink_rate, L, T, t_touch if lift else None)
     ground_z = None
     if ground:
-        r, R = poses["main_gear"] if poses else (np.array([X_PIVOT, 0.0, Z_PIVOT]), np.eye(3))
+        r, R = poses["main_gear"]
         axle = r + R @ np.array([ARM[0], 0.0, ARM[1]])
-        ground_z = float(axle[2] - R_MAIN - sink_rate * t_touch)
+        ground_z = float(axle[2] - R_MAIN - sink_rate * t_touch
+                         + (0.0 if lift else REST_COMPRESSION))
         _add_ground(m, ground_z)
+    if not lift:  # held in its plane of symmetry (module docstring of rest_pose)
+        fus_b = m.bodies[BODY]
+        c = fus_b.add_marker("rest", node=NODE_IDS["wing"], z_axis=(0.0, 1.0, 0.0))
+        r, R = poses[BODY]
+        p = r + R @ np.array([X_WING, 0.0, Z_WING])
+        gm = m.ground.add_marker("rest", p, R @ np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]]))
+        m.add_planar("rest_plane", gm, c)
+        m.add_motion("rest_x", m.ground.add_marker("rest_x", p), fus_b.marker("wing"), x=0.0)
     return Glider(m, fus, data, float(L), float(T), float(mass), cg, ground_z, eq)
 
 
@@ -428,7 +464,7 @@ SUPPORTS = {"gear": {NODE_IDS["pivot"]: "123", NODE_IDS["front_wheel"]: "23",
 
 def marker_nodes():
     """{marker on the fuselage: FE node id} of :func:`build` (for fmbs.stress.BodyStress)."""
-    return {**NODE_IDS, "pivot_axis": NODE_IDS["pivot"]}
+    return dict(NODE_IDS)
 
 
 def build_model(n_modes=N_MODES, *, mesh=None, rigid=False):
