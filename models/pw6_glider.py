@@ -198,7 +198,8 @@ def fuselage_fe(n_around=N_AROUND, n_along=N_ALONG):
         model.add_point_mass(NODE_IDS[k], EQUIPMENT_MASS)
     p = xyz[quads - 1]
     area = 0.5 * np.linalg.norm(np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1]), axis=1)
-    cap = 0.5 * np.abs(np.cross(xyz[rings[0] - 1, 1:], xyz[nxt[0] - 1, 1:])).sum()
+    p0, p1 = xyz[rings[0] - 1], xyz[nxt[0] - 1]
+    cap = 0.5 * np.abs(p0[:, 1] * p1[:, 2] - p0[:, 2] * p1[:, 1]).sum()  # the fan's triangles
     shell_mass = float(DURALUMIN.rho * (np.sum(area * t) + cap * THICKNESS_POD))
     mass = shell_mass + 2 * WING_MASS + TAIL_MASS + FRONT_WHEEL_MASS + 2 * EQUIPMENT_MASS
     return Fuselage(model, dict(NODE_IDS), shell_mass, mass, n_around, n_along, rings)

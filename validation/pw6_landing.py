@@ -114,7 +114,8 @@ def _loads(s, res, times):
 
 def recover(variant="full"):
     """Every run and the A–E histories at both locations; the dict of ``--json`` with the
-    histories under "_histories"."""
+    histories under "_histories" and the runs {"ggl", "index1", "rigid": (Glider, system,
+    Results)} under "_runs"."""
     walls, runs = {}, {}
     for f in FORMULATIONS:
         runs[f] = run(variant, f)
@@ -164,6 +165,7 @@ def recover(variant="full"):
     out["pattern"] = pattern(times, hist["ggl"])
     out["contact"] = contact(res)
     out["_histories"] = {"t": times, **hist}
+    out["_runs"] = runs
     return out
 
 
@@ -250,6 +252,7 @@ def main(argv=None):
     out = recover("quick" if args.quick else "full")
     out["plots"] = plots(out)
     out.pop("_histories")
+    out.pop("_runs")
     if args.json:
         print(json.dumps(out, indent=1))
     else:
