@@ -164,8 +164,22 @@ def recover(variant="full"):
         for m in METHODS))
     out["pattern"] = pattern(times, hist["ggl"])
     out["contact"] = contact(res)
+    out["_field"] = field(bs, loads["ggl"], fus)
     out["_histories"] = {"t": times, **hist}
     out["_runs"] = runs
+    out["_rings"] = fus.rings
+    return out
+
+
+def field(bs, loads, fus, t=T_FIELD):
+    """Von Mises [Pa] of methods C and E at every shell node of the quads at ``t`` (the larger
+    of the two surfaces), as in the paper's Figs. 17b, c and 18b, c: {method: (n_nodes,)}."""
+    out = {}
+    n = fus.rings.size
+    for m in ("C", "E"):
+        r = bs.recover(loads, m, times=[t])
+        vm = [von_mises(r.nodal_average(layer)[0][0, :n]) for layer in ("top", "bottom")]
+        out[m] = np.maximum(*vm)
     return out
 
 
@@ -241,6 +255,28 @@ def plots(out, folder=OUT):
         fig.savefig(p, dpi=110, bbox_inches="tight")
         plt.close(fig)
         paths.append(str(p))
+    fus_rings = out["_rings"]
+    x = np.linspace(0.0, pw6.LENGTH, fus_rings.shape[0])
+    fig, axes = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
+    k = fus_rings.shape[1]
+    ang = 360.0 * np.arange(k) / k
+    X, A = np.meshgrid(x, ang, indexing="ij")
+    vmax = max(v.max() for v in out["_field"].values()) / 1e6
+    for ax, m in zip(axes, ("C", "E")):
+        v = out["_field"][m].reshape(fus_rings.shape) / 1e6
+        pc = ax.pcolormesh(X, A, v, shading="nearest", vmin=0.0, vmax=vmax, cmap="jet")
+        for key, mark in (("high", "w*"), ("moderate", "wo")):
+            xyz = out["node_xyz"][key]
+            phi = np.degrees(np.arctan2(xyz[1], -xyz[2])) % 360.0
+            ax.plot(xyz[0], phi, mark, mec="k")
+        ax.set_ylabel(f"{m}: angle from bottom [°]")
+    axes[-1].set_xlabel("x [m] from the nose")
+    fig.colorbar(pc, ax=axes, label=f"von Mises at {T_FIELD} s [MPa]")
+    axes[0].set_title("PW-6 landing: the field at 0.36 s, C and E (cf. Figs. 17b, c, 18b, c)")
+    p = folder / "field_0.36s.png"
+    fig.savefig(p, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    paths.append(str(p))
     return paths
 
 
@@ -251,8 +287,8 @@ def main(argv=None):
     args = ap.parse_args(argv)
     out = recover("quick" if args.quick else "full")
     out["plots"] = plots(out)
-    out.pop("_histories")
-    out.pop("_runs")
+    for k in ("_histories", "_runs", "_field", "_rings"):
+        out.pop(k)
     if args.json:
         print(json.dumps(out, indent=1))
     else:
