@@ -43,15 +43,19 @@ external fixing points"):
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
 import fmbs
 from fmbs import fe, timefn
-from fmbs.flexible.data import FlexibleBodyData
+from fmbs.fe.craig_bampton import DEFAULT_DAMPING_BANDS
+from fmbs.flexible.data import FILE_VERSION, FlexibleBodyData
 
 DURALUMIN = fe.IsotropicMaterial(E=73.1e9, nu=0.33, rho=2780.0)
 LENGTH = 7.85          # [m] fuselage length (the paper, §5.1)
@@ -246,11 +250,45 @@ def axle_position():
     return np.array([X_PIVOT + ARM[0], 0.0, Z_PIVOT + ARM[1]])
 
 
+def cache_dir():
+    """The folder of the cached reductions: ``$FMBS_CACHE`` or ``out/cache`` (working dir)."""
+    return Path(os.environ.get("FMBS_CACHE", Path("out") / "cache"))
+
+
+def reduction_key(fus, n_fixed):
+    """Hash (16 hex digits) of everything the reduction depends on: the nodes, the shells'
+    connectivity and thicknesses, the material, the point masses, the RBEs, the interface,
+    ``n_fixed`` and the damping bands."""
+    h = hashlib.sha256()
+    m = fus.model
+    for a in (m.mesh.nodes, m.mesh.node_ids, np.asarray(list(fus.interface.values())),
+              np.asarray(DEFAULT_DAMPING_BANDS, float), np.array([n_fixed, FILE_VERSION])):
+        h.update(np.ascontiguousarray(a).tobytes())
+    for g in m.groups:
+        h.update(np.ascontiguousarray(g.nodes).tobytes())
+        h.update(np.ascontiguousarray(g.thickness).tobytes())
+        h.update(repr(g.material).encode())
+    for pm in m.point_masses:
+        h.update(repr((pm.node, pm.mass, pm.inertia.tolist())).encode())
+    for r in m.rbes:
+        for v in vars(r).values():
+            h.update(np.ascontiguousarray(v).tobytes() if isinstance(v, np.ndarray)
+                     else repr(v).encode())
+    return h.hexdigest()[:16]
+
+
 @lru_cache(maxsize=4)
 def _fuselage_and_data(n_around, n_along, n_fixed):
     fus = fuselage_fe(n_around, n_along)
+    path = cache_dir() / f"pw6_fuselage_{reduction_key(fus, n_fixed)}.h5"
+    if path.is_file():
+        return fus, FlexibleBodyData.load(path)
     data = FlexibleBodyData.from_model(fus.model, list(fus.interface.values()), n_fixed,
                                        stresses=True)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(f".{os.getpid()}.tmp")
+    data.save(tmp)
+    tmp.replace(path)  # atomic: a parallel run never reads a half-written file
     return fus, data
 
 
@@ -259,7 +297,8 @@ def fuselage_body(n_around=N_AROUND, n_along=N_ALONG, n_fixed=N_FIXED):
     NODE_IDS, ``n_fixed`` fixed-interface modes, every orthogonalised elastic mode, modal
     stresses, and the paper's damping bands (Arczewski & Frączek §4.3: 1 % below 500 Hz, 10 %
     to 1000 Hz, 100 % above; fmbs.fe.craig_bampton.DEFAULT_DAMPING_BANDS) on eq. 6's modal
-    coordinates; kept in memory per mesh (a few seconds to build)."""
+    coordinates; kept in memory per mesh and on disk (``cache_dir``, keyed by
+    :func:`reduction_key`): 9 s to reduce the default mesh, 0.3 s to load it."""
     return _fuselage_and_data(_positive("n_around", n_around, int),
                               _positive("n_along", n_along, int),
                               _positive("n_fixed", n_fixed, int))

@@ -117,3 +117,25 @@ def test_bad_build_arguments_raise(coarse):
         pw6.build(10_000, mesh=pw6.COARSE, n_fixed=12)
     with pytest.raises(ValueError, match="sink_rate"):
         pw6.build(8, mesh=pw6.COARSE, n_fixed=12, sink_rate=-1.0)
+
+
+def test_reduction_cache_is_keyed_and_exact(tmp_path, monkeypatch):
+    """The reduction cached on disk loads equal to the fresh one (bit for bit: HDF5 keeps
+    float64), and its key changes with the mesh and with the fixed-interface modes."""
+    monkeypatch.setenv("FMBS_CACHE", str(tmp_path))
+    pw6._fuselage_and_data.cache_clear()
+    try:
+        _, fresh = pw6.fuselage_body(n_fixed=6, **pw6.COARSE)
+        assert len(list(tmp_path.glob("pw6_fuselage_*.h5"))) == 1
+        pw6._fuselage_and_data.cache_clear()
+        _, cached = pw6.fuselage_body(n_fixed=6, **pw6.COARSE)
+    finally:
+        pw6._fuselage_and_data.cache_clear()
+    np.testing.assert_array_equal(cached.frequencies, fresh.frequencies)
+    np.testing.assert_array_equal(cached.mode_shapes, fresh.mode_shapes)
+    np.testing.assert_array_equal(cached.modal_stresses[0].layers["top"],
+                                  fresh.modal_stresses[0].layers["top"])
+    fus = pw6.fuselage_fe(**pw6.COARSE)
+    keys = {pw6.reduction_key(fus, 6), pw6.reduction_key(fus, 12),
+            pw6.reduction_key(pw6.fuselage_fe(16, 36), 6)}
+    assert len(keys) == 3
