@@ -39,6 +39,50 @@ external fixing points"):
   the bottom patch;
 * ``tail``: the empennage, a point mass TAIL_MASS, RBE2 to the last two rings; the tail load
   that trims the pitch moment acts there.
+
+Masses (the paper gives none; PW-6U: empty 360 kg, maximum take-off 546 kg, public type data):
+shell 73.4 kg, wings 2 × WING_MASS = 190 kg (about half the empty mass, a usual share of
+two-seat gliders: judgement), empennage TAIL_MASS 20 kg, front wheel 3 kg, cabin equipment 2 ×
+31 kg at the seats (canopy, instruments, controls), main gear 12 kg: empty 360.4 kg; with two
+pilots of PILOT_MASS = 90 kg (with parachutes, assumed) 540.4 kg, below the 546 kg MTOW.
+
+Gear and pilots (the paper, §5.3):
+
+* front wheel fixed to the fuselage (its axle the ``front_wheel`` node);
+* main wheel on a bellcrank ``main_gear`` (rigid body, revolute joint about y at the ``pivot``
+  node): the axle ARM = (0.28, −0.03) m aft of the pivot, the absorber eye HORN = 0.14 m above
+  it, the shock absorber a linear spring–damper F = k (l − l0) + c l̇ (K_ABSORBER = 360 kN/m,
+  C_ABSORBER = 20 kN s/m, l0 = 0.40 m: unloaded in flight) forward to the ``absorber`` node:
+  the lever ratio ½ gives the wheel rate k/4 = 90 kN/m and 5 kN s/m (judgement: a soft gear,
+  5 cm under the static wheel load, ζ ≈ 0.4 on the glider's mass);
+* two rigid pilots (90 kg, inertia PILOT_INERTIA) on fixed joints at the seat nodes, 0.25 m
+  above them: fixed, not on springs, because the paper assumes "the pilots are not in
+  motion" during the landing.
+
+Tyres: a radial law between each wheel centre and flat ground, fmbs's bump stop without
+clearance along the ground's downward normal (force k δ + c δ̇, never pulling, δ the tyre's
+compression): 5.00-5 main tyre R_MAIN = 0.18 m, 200 kN/m, 500 N s/m; 4.00-4 front tyre
+R_FRONT = 0.13 m, 150 kN/m, 300 N s/m (judgement: 23 mm under the static main wheel load).
+No ground friction: without it the horizontal motion is uniform and leaves the vertical one
+unchanged, so the run is made in a frame moving with the glider (no forward speed).
+
+Landing (the paper, §5.4): level attitude, the front wheel FRONT_GAP = 3 cm higher than the
+main wheel; lift = weight at the wing node with the tail load that trims the pitch moment
+(:func:`trim_loads`: L = 5512 N, tail −211 N), so that the glider descends steadily at
+SINK_RATE = 1.955 m/s from the in-flight equilibrium (:func:`trim`: η and the hanging gear)
+until the main wheel touches at T_TOUCH = 0.19 s; from then the lift falls to ⅔ of the weight
+in 50 ms (LIFT_GROUND: with lift = weight held the glider bounces off for good after the
+first impact, measured: airborne from 0.40 s on). 2 s simulated.
+
+Measured (default mesh, N_FIXED = 24, 60 elastic modes of which the landing keeps N_MODES =
+30, 12.1–157 Hz; validation/pw6_landing.py): first elastic modes 12.11, 17.53, 29.21, 40.18,
+43.31 Hz (boom vertical and lateral bending, then the pod's shell modes); main tyre peak
+9.0 kN at 0.252 s (1.7 m g), front tyre 8.9 kN (the nose drops onto it at 0.25 s), a bounce
+from 0.42 to 0.8 s, the main wheel on the ground 1.41 s of the 1.81 s after touchdown (the
+paper: about 1.8 s). At rest without lift (:func:`rest_pose`, coarse mesh): main tyre
+4556 N, front 732 N (the lever rule about the contacts), absorber 9072 N. Times: FE build
+0.02 s, reduction with modal stresses 9 s (0.1 s from the disk cache), trim 1 s, the 2 s
+landing 19–25 s (GGL, rtol 1e-5, BDF order ≤ 2).
 """
 
 from __future__ import annotations
