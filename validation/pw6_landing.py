@@ -17,6 +17,38 @@ node of the largest method-D peak over the window among the nodes of the wing-ro
 ``node_moderate`` the node nearest to MODERATE_POINT on the left cabin wall behind the rear
 seat. Window 0.19–0.5 s (the paper's), the field at 0.36 s.
 
+Measured (full variant: 2016 quads, 30 modes; von Mises [MPa], peak over the window):
+
+* node_high 618 (2.34, −0.31, 0.08) m, the front lower corner of the wing fitting: A 7.76,
+  B 8.96, C 8.96, D 11.98, E 11.98, D's peak at 0.238 s; node_moderate 847 (3.27, 0.32, 0) m:
+  A 5.26, B 5.48, C 5.48, D 5.58, E 5.58 at 0.268 s. max_rel_diff_force_vs_modal 0.353 (A
+  and B against D at the high node). At 0.36 s: high A 2.44, C 2.46, E 2.57; moderate 1.26,
+  1.26, 1.19. index1 against ggl: every method within 1.9e-4 of its peak (the paper,
+  conclusion 8: "did not show any significant differences"). B on the second support set
+  equals B within 1e-4 (the loads balance the rigid-body inertia: the reactions are ~0).
+  Walls: 25 s (ggl), 20 s (index1), 1.3 s (rigid) per 2 s run, the whole script 2 min.
+* The paper's pattern, ours (high / moderate node): A, B, C close — B = C (3e-4, 1e-4), A
+  13 % / 4 % from them: yes (conclusions 1, 2); A differs: yes; force methods above D, E in
+  0.2–0.3 s: no / no; their maxima below D, E in 0.3–0.5 s: yes (5.9 against 7.7) / no
+  (3.4 against 2.8); up to 30 % apart at the moderate location: 5.7 % there, 35 % at the
+  high one; D and E above the force methods at 0.49 s: yes / yes.
+
+Where ours differs. (1) The first phase: our D, E exceed the force methods at the first
+peak by 35 % instead of lying below them. The force methods are quasi-static in the modal
+inertia (conclusion 5): they follow the loads, D and E follow the structure, which lags the
+loads while they rise and overshoots after; the paper's first phase (0.2–0.3 s) is its lag,
+ours lasts 15 ms (0.19–0.205 s, D below B in Fig. 17a) because our fuselage (first mode
+12.1 Hz, the pod's modes from 29 Hz) is stiff against our impact, whose main-wheel force rises
+to its peak in 60 ms; the paper's peak comes at 0.36 s, 0.17 s after its touchdown (gear data
+not given), so its loads rose more slowly and its structure's lag filled the first phase.
+(2) The moderate node lies in our stiffest region (the pod's side wall between the wing
+fitting and the gear): 6 % instead of the paper's 30 %; the 30 % we see at the wing fitting.
+(3) D and E are equal to round-off: both are the FE stresses of u = Φ η (the modal stresses
+are those of the mode shapes, stress is linear in u); the paper's D and E differ by their
+tools' nodal averaging. (4) B = C: a body's loads from fmbs balance its rigid-body inertia
+exactly, so any determinate support gives the same stresses; the paper investigated several
+supports for B because its loads did not.
+
     python -m validation.pw6_landing [--json] [--quick]
 """
 
