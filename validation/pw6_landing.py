@@ -26,7 +26,7 @@ Measured (full variant: 2016 quads, 30 modes; von Mises [MPa], peak over the win
   1.26, 1.19. index1 against ggl: every method within 1.9e-4 of its peak (the paper,
   conclusion 8: "did not show any significant differences"). B on the second support set
   equals B within 1e-4 (the loads balance the rigid-body inertia: the reactions are ~0).
-  Walls: 25 s (ggl), 20 s (index1), 1.3 s (rigid) per 2 s run, the whole script 2 min.
+  Walls: 25 s (ggl), 20 s (index1), 1.3 s (rigid) per 2 s run, the whole script 1–2 min.
 * The paper's pattern, ours (high / moderate node): A, B, C close — B = C (3e-4, 1e-4), A
   13 % / 4 % from them: yes (conclusions 1, 2); A differs: yes; force methods above D, E in
   0.2–0.3 s: no / no; their maxima below D, E in 0.3–0.5 s: yes (5.9 against 7.7) / no
@@ -36,11 +36,13 @@ Measured (full variant: 2016 quads, 30 modes; von Mises [MPa], peak over the win
 Where ours differs. (1) The first phase: our D, E exceed the force methods at the first
 peak by 35 % instead of lying below them. The force methods are quasi-static in the modal
 inertia (conclusion 5): they follow the loads, D and E follow the structure, which lags the
-loads while they rise and overshoots after; the paper's first phase (0.2–0.3 s) is its lag,
-ours lasts 15 ms (0.19–0.205 s, D below B in Fig. 17a) because our fuselage (first mode
-12.1 Hz, the pod's modes from 29 Hz) is stiff against our impact, whose main-wheel force rises
-to its peak in 60 ms; the paper's peak comes at 0.36 s, 0.17 s after its touchdown (gear data
-not given), so its loads rose more slowly and its structure's lag filled the first phase.
+loads while they rise and overshoots after; the paper's first phase (0.2–0.3 s) is its lag.
+Ours is short: D lies below B only in 0.202–0.206 s (then in 0.216–0.226 s, oscillating about
+B at the modes near the fitting) at the high node and in 0.202–0.230 s at the moderate one,
+and above it at the peaks, because our fuselage (first mode 12.1 Hz, the pod's modes from 29
+Hz) is stiff against our impact, whose main-wheel force peaks 60 ms after touchdown; the
+paper's peak comes at 0.36 s, 0.17 s after its touchdown (gear data not given), so its loads
+rose more slowly and its structure's lag filled the first phase.
 (2) The moderate node lies in our stiffest region (the pod's side wall between the wing
 fitting and the gear): 6 % instead of the paper's 30 %; the 30 % we see at the wing fitting.
 (3) D and E are equal to round-off: both are the FE stresses of u = Φ η (the modal stresses
