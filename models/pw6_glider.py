@@ -82,7 +82,7 @@ from 0.42 to 0.8 s, the main wheel on the ground 1.41 s of the 1.81 s after touc
 paper: about 1.8 s). At rest without lift (:func:`rest_pose`, coarse mesh): main tyre
 4556 N, front 732 N (the lever rule about the contacts), absorber 9072 N. Times: FE build
 0.02 s, reduction with modal stresses 9 s (0.1 s from the disk cache), trim 1 s, the 2 s
-landing 19–25 s (GGL, rtol 1e-5, BDF order ≤ 2).
+landing 7–12 s (GGL, rtol 1e-5).
 """
 
 from __future__ import annotations

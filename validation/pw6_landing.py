@@ -22,11 +22,12 @@ Measured (full variant: 2016 quads, 30 modes; von Mises [MPa], peak over the win
 * node_high 618 (2.34, −0.31, 0.08) m, the front lower corner of the wing fitting: A 7.76,
   B 8.96, C 8.96, D 11.98, E 11.98, D's peak at 0.238 s; node_moderate 847 (3.27, 0.32, 0) m:
   A 5.26, B 5.48, C 5.48, D 5.58, E 5.58 at 0.268 s. max_rel_diff_force_vs_modal 0.353 (A
-  and B against D at the high node). At 0.36 s: high A 2.44, C 2.46, E 2.57; moderate 1.26,
-  1.26, 1.19. index1 against ggl: every method within 1.9e-4 of its peak (the paper,
+  and B against D at the high node). At 0.36 s: high A 2.44, C 2.46, E 2.58; moderate 1.25,
+  1.26, 1.20. index1 against ggl: every method within 2.7e-5 of its peak (the paper,
   conclusion 8: "did not show any significant differences"). B on the second support set
   equals B within 1e-4 (the loads balance the rigid-body inertia: the reactions are ~0).
-  Walls: 25 s (ggl), 20 s (index1), 1.3 s (rigid) per 2 s run, the whole script 1–2 min.
+  Walls: 6.9 s (ggl), 8.0 s (index1), 1.1 s (rigid) per 2 s run (BDF to order 5: 11.9 s
+  against 13.1 s with order ≤ 2, side by side), the whole script 46 s; ``--quick`` 26 s.
 * The paper's pattern, ours (high / moderate node): A, B, C close — B = C (3e-4, 1e-4), A
   13 % / 4 % from them: yes (conclusions 1, 2); A differs: yes; force methods above D, E in
   0.2–0.3 s: no / no; their maxima below D, E in 0.3–0.5 s: yes (5.9 against 7.7) / no
@@ -100,7 +101,7 @@ def run(variant="full", formulation="ggl", rigid=False):
     g = pw6.build(v["n_modes"], mesh=v["mesh"], rigid=rigid, n_fixed=v["n_fixed"])
     s = g.model.finalize()
     t0 = time.perf_counter()
-    res = fmbs.simulate(s, v["t_end"], formulation=formulation, dt_out=DT_OUT, max_order=2,
+    res = fmbs.simulate(s, v["t_end"], formulation=formulation, dt_out=DT_OUT,
                         **TOLERANCES)
     res.info["wall_run_s"] = time.perf_counter() - t0
     return g, s, res

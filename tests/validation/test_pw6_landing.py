@@ -34,7 +34,7 @@ def test_drop_energy_and_balance(quick):
     (1e-9: every body translates, η̇ = 0); the energy balance (fmbs/energy.py: kinetic +
     potential + strain − external + dissipated work) drifts by less than 1 % of it over the
     impact (the bump stops' damping force starts at full size at a touch, which the 2 ms
-    output quadrature misses by up to ¾ h ΔP: about 3 J of the 1032 J)."""
+    output quadrature misses by up to ¾ h ΔP; measured 2.1 J of the 1030 J)."""
     g, s, res = quick["_runs"]["ggl"]
     T0 = 0.5 * g.mass * pw6.SINK_RATE**2
     E = res.channel("system/energy")
@@ -49,14 +49,14 @@ def test_drop_energy_and_balance(quick):
 def test_both_formulations_agree(quick):
     """Conclusion 8: stabilised index 1 and stabilised index 2 (fmbs.formulations "index1",
     "ggl") give no significant difference: the stresses of every method within 1e-3 of their
-    peak (the runs' tolerances are rtol 1e-5, atol 1e-6; measured 9e-5)."""
+    peak (the runs' tolerances are rtol 1e-5, atol 1e-6; measured 4.8e-5)."""
     assert quick["formulations_max_rel_diff"] < 1e-3
 
 
 def test_methods_against_their_definitions(quick):
     """E (u = Φ η on the FE model) equals D (Σ η_k σ_k) to round-off: the modal stresses are
     the FE stresses of the mode shapes, and stress is linear in u. B on two support sets and
-    C agree within 1e-3 of the peak (measured 2e-4 and 6e-4): BodyLoads balance the
+    C agree within 1e-3 of the peak (measured 3.3e-4 and 4.4e-4): BodyLoads balance the
     rigid-body inertia (Newton–Euler of the floating frame), so the reactions nearly vanish
     and a self-equilibrated load's stresses do not depend on the support (the paper's check
     for B: "force values should be numerically close to 0")."""
@@ -72,7 +72,7 @@ def test_paper_pattern(quick):
     A differs from B and C more than they differ from each other (conclusions 1, 2); the force
     methods' maxima in 0.3–0.5 s are below D and E (conclusion 3) and so are their values at
     0.49 s; the force methods miss the modal peak by more than 5 % at some location
-    (conclusions 3–5; measured 13 %, the full variant 35 %). Not reproduced (the docstring of
+    (conclusions 3–5; measured 24 %, the full variant 35 %). Not reproduced (the docstring of
     validation/pw6_landing.py says why): the force methods above D, E in 0.2–0.3 s."""
     p = quick["pattern"]["high"]
     assert p["B_C_close"] and p["A_differs"]
