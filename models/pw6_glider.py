@@ -286,7 +286,6 @@ K_ABSORBER, C_ABSORBER = 3.6e5, 2.0e4
 N_FIXED = 24           # fixed-interface modes of the Craig–Bampton reduction
 N_MODES = 30           # elastic modes kept in the landing (the lowest orthogonalised ones)
 BODY = "fuselage"
-MARKERS = tuple(NODE_IDS)
 
 
 def axle_position():
@@ -473,8 +472,7 @@ def rest_pose():
     tip), so :func:`build` with ``lift=False`` holds the fuselage in its plane of symmetry
     (a planar joint) at its x (a motion), which carry no load under vertical forces."""
     main = axle_position() - np.array([0.0, 0.0, R_MAIN])
-    front = np.array([X_FRONT, 0.0, Z_FRONT - R_FRONT])
-    d = front - main
+    d = np.array([X_FRONT - main[0], 0.0, FRONT_GAP])  # main contact → front contact
     phi = math.atan(d[2] / d[0])           # about +y; (Ry d)_z = cos φ (d_z − tan φ d_x) = 0
     c, s_ = math.cos(phi), math.sin(phi)
     Ry = np.array([[c, 0.0, s_], [0.0, 1.0, 0.0], [-s_, 0.0, c]])
@@ -494,7 +492,7 @@ def build(n_modes=N_MODES, *, mesh=None, rigid=False, lift=True, ground=True,
     lift = weight at the wing with the trimming tail load, held for the whole run (the
     glider descends at a steady ``sink_rate`` [m/s] until the main wheel touches at
     ``t_touch`` [s]; the run starts from the in-flight equilibrium :func:`trim`), or none
-    (the glider at rest, its main wheel on the ground: :func:`static_sink`); ``ground``:
+    (the glider at rest on both wheels, held in its plane: :func:`rest_pose`); ``ground``:
     the tyres on flat ground."""
     mesh = {} if mesh is None else dict(mesh)
     unknown = set(mesh) - {"n_around", "n_along"}
@@ -525,7 +523,7 @@ def build(n_modes=N_MODES, *, mesh=None, rigid=False, lift=True, ground=True,
         ground_z = float(axle[2] - R_MAIN - sink_rate * t_touch
                          + (0.0 if lift else REST_COMPRESSION))
         _add_ground(m, ground_z)
-    if not lift:  # held in its plane of symmetry (module docstring of rest_pose)
+    if not lift:  # held in its plane of symmetry (the docstring of rest_pose)
         fus_b = m.bodies[BODY]
         c = fus_b.add_marker("rest", node=NODE_IDS["wing"], z_axis=(0.0, 1.0, 0.0))
         r, R = poses[BODY]
