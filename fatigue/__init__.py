@@ -8,7 +8,8 @@ survival scaling), ``damage`` (Palmgren–Miner, lives, fatigue mileage), ``hots
 Sachau, DLR, eq. (17)–(20): equivalent harmonic amplitude, damage value, correlation,
 combined damage value; mix of operational conditions), ``spectral`` (spectral moments,
 crossing rates, narrow-band/Dirlik/Tovo–Benasciutti/Zhao–Baker damage intensity, Kowalewski
-class matrix), ``standards`` (GEARBODIES D4.2, §3: EN 12082 axlebox test loads, speed and
+class matrix), ``spectral_sn`` (the same densities on an S–N curve with its knee, lower
+branch and cut-off), ``standards`` (GEARBODIES D4.2, §3: EN 12082 axlebox test loads, speed and
 Table-1 program, simulated F_ax/F_N against the test ratio; EN 13913 staircase levels and
 programming blocks by peak counting between zero crossings). ``plots`` (matplotlib; not
 imported here: ``from fatigue import plots``).
@@ -32,7 +33,14 @@ from .classification import (
     from_to_values,
     range_mean_matrix,
 )
-from .damage import MINER_RULES, fatigue_mileage, life_blocks, life_hours, miner_damage
+from .damage import (
+    MINER_RULES,
+    curve_for_rule,
+    fatigue_mileage,
+    life_blocks,
+    life_hours,
+    miner_damage,
+)
 from .damage_values import (
     K_EQUIVALENT,
     N_REF,
@@ -96,6 +104,7 @@ from .spectral import (
     moments_from_covariances,
     spectral_moments,
 )
+from .spectral_sn import SN_METHODS, amplitude_density, damage_intensity_sn
 from .standards import (
     EN12082_AXIAL_SPEED_FRACTION,
     EN12082_SAFETY_FACTOR,
@@ -133,6 +142,7 @@ __all__ = [
     "from_to_values",
     "range_mean_matrix",
     "MINER_RULES",
+    "curve_for_rule",
     "fatigue_mileage",
     "life_blocks",
     "life_hours",
@@ -185,6 +195,9 @@ __all__ = [
     "kowalewski_matrix",
     "moments_from_covariances",
     "spectral_moments",
+    "SN_METHODS",
+    "amplitude_density",
+    "damage_intensity_sn",
     "EN12082_AXIAL_SPEED_FRACTION",
     "EN12082_SAFETY_FACTOR",
     "EN12082_TABLE1",

@@ -28,7 +28,10 @@ from .sn_curve import SNCurve
 MINER_RULES = (None, "original", "elementary", "haibach")
 
 
-def _curve_for_rule(curve, rule):
+def curve_for_rule(curve, rule):
+    """The curve a Miner variant ``rule`` (:data:`MINER_RULES`) counts on: ``curve`` itself
+    (None), without damage below the knee ("original"), Basquin continued ("elementary") or
+    Haibach's continuation ("haibach")."""
     if rule is None:
         return curve
     if rule == "original":
@@ -83,7 +86,7 @@ def miner_damage(curve, *, count, amplitude=None, range_=None, rule=None):
     load = as_nonnegative(amplitude if range_ is None else range_, name)
     c = as_counts(count)
     same_shape([load, c], [name, "count"])
-    sn = _curve_for_rule(curve, rule)
+    sn = curve_for_rule(curve, rule)
     given = "amplitude" if range_ is None else "range"
     if given == sn.quantity:
         S = load

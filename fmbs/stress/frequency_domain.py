@@ -4,10 +4,13 @@ its outputs (C_σ = B C_y, D_σ = B D_y) or their covariances P(σ) = B P(y) B�
 narrow band (Rayleigh), Dirlik and Tovo–Benasciutti formulas and by the Kowalewski class
 matrix (eq. 11–16) with the mean-stress transformation (eq. 10, ψ = 0.7 in the paper).
 
-The closed forms (narrow band, Dirlik, TB) take the S–N curve as Basquin's line continued
-below the knee (elementary Miner, fatigue.basquin_constants) and the dynamic stress about
-zero mean; the Kowalewski matrix uses the curve as given and the static mean. Dirlik and TB
-need m1 (and m0.75, m1.5), which only the PSD gives: it is integrated on a frequency grid and
+Narrow band, Dirlik and TB integrate their amplitude densities over the S–N curve as given
+(knee, lower branch, cut-off, after the Miner ``rule``: fatigue.damage_intensity_sn), as the
+rainflow count of the time route does, with the dynamic stress about zero mean; the
+Kowalewski matrix uses the curve as given and the static mean. (The closed forms of
+fatigue.spectral continue Basquin's line below the knee: on a curve with k_2 > k_1 they
+count the many small cycles of a vehicle's stresses far too high.) Dirlik and TB need m1
+(and m0.75, m1.5), which only the PSD gives: it is integrated on a frequency grid and
 checked against the covariance's m0, m2, m4 (grid too coarse → ValueError).
 """
 
@@ -150,7 +153,7 @@ def spectral_fatigue(cov_sigma, curve, correction, *, duration, outputs=None, f=
         raise ValueError(f"spectral_fatigue: `duration` [s] must be positive, got {duration!r}.")
     names = list(cov_sigma.outputs) if outputs is None else list(outputs)
     mean = {} if mean is None else dict(mean)
-    k, C = fatigue.basquin_constants(curve)
+    sn = fatigue.curve_for_rule(curve, rule)
     out = {}
     for name in names:
         lam = cov_sigma.moments(name)
@@ -158,11 +161,9 @@ def spectral_fatigue(cov_sigma, curve, correction, *, duration, outputs=None, f=
         rates = fatigue.crossing_rates(m["m0"], m["m2"], m["m4"])
         m.update(_psd_moments(cov_sigma, name, _grid(m["m0"], m["m2"], m["m4"])
                               if f is None else f, m))
-        d = {"narrow_band": fatigue.damage_narrow_band(m["m0"], m["m2"], k, C),
-             "dirlik": fatigue.damage_dirlik(m["m0"], m["m1"], m["m2"], m["m4"], k, C),
-             "tovo_benasciutti": fatigue.damage_tovo_benasciutti(
-                 m["m0"], m["m2"], m["m4"], k, C, m075=m["m075"], m15=m["m15"])}
-        d = {key: float(v) for key, v in d.items()}
+        d = {method: fatigue.damage_intensity_sn(sn, method, m["m0"], m["m2"], m["m4"],
+                                                 m1=m["m1"], m075=m["m075"], m15=m["m15"])
+             for method in ("narrow_band", "dirlik", "tovo_benasciutti")}
         Dk, K, ae, me = kowalewski_damage(m["m0"], m["m2"], m["m4"], curve, correction, T,
                                           float(mean.get(name, 0.0)), rule)
         d["kowalewski"] = Dk / T

@@ -111,6 +111,29 @@ def test_kowalewski_damage_closed_form():
     assert r2.damage["kowalewski"] > 2 * r.damage["kowalewski"]
 
 
+def test_closed_forms_count_on_the_curve_as_given():
+    """On a curve with a lower branch (k_2 = 5 below a knee at 3 RMS amplitudes) Dirlik and
+    the narrow band integrate their densities over the curve (fatigue.damage_intensity_sn),
+    as the rainflow count of the time route does; with rule "elementary" (Basquin continued)
+    they are the closed forms. Round-off of the quadrature: 1e-8."""
+    cs = stress_covariance(covariance(modal_model(), force_excitation(), order=2),
+                           stress_matrix())
+    s0 = float(cs.rms[0])
+    curve = fatigue.SNCurve(k_1=3.0, ND=2e6, SD=3.0 * s0, k_2=5.0)
+    r = spectral_fatigue(cs, curve, NONE, duration=1.0)["L1.sx"]
+    m = r.m
+    for method in ("narrow_band", "dirlik"):
+        ref = fatigue.damage_intensity_sn(curve, method, m["m0"], m["m2"], m["m4"], m1=m["m1"])
+        assert r.intensity[method] == pytest.approx(ref, rel=1e-10)
+    k, C = fatigue.basquin_constants(curve)
+    line = spectral_fatigue(cs, curve, NONE, duration=1.0, rule="elementary")["L1.sx"]
+    assert line.intensity["dirlik"] == pytest.approx(
+        float(fatigue.damage_dirlik(m["m0"], m["m1"], m["m2"], m["m4"], k, C)), rel=1e-8)
+    assert line.intensity["narrow_band"] == pytest.approx(
+        float(fatigue.damage_narrow_band(m["m0"], m["m2"], k, C)), rel=1e-8)
+    assert line.intensity["dirlik"] > 1.5 * r.intensity["dirlik"]   # the small cycles (1.9x)
+
+
 def test_bad_input():
     ss, ex, B = modal_model(), force_excitation(), stress_matrix()
     with pytest.raises(ValueError, match="no derivative terms.*order=2"):
