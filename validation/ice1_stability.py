@@ -126,11 +126,15 @@ PAPER_SPEEDS = (100.0, 109.0)
 #: shared machine)
 RUN_AFTER, BISECTION_RUN_AFTER = 80.0, 50.0
 #: integration of the half-sine runs (the coach's own settings, models/ice1_coach.py)
-SIMULATION = dict(formulation="ggl", rtol=1e-5, atol=1e-7, keep_jacobian=True)
+SIMULATION = dict(formulation="ggl", rtol=1e-5, atol=1e-7, atol_v=1e-5, keep_jacobian=True)
 #: wheelset lateral displacement on the track [m] past which a run has climbed the flange:
 #: the end of the contact table (ice1_coach.contact_table), where the contact angle of
 #: S1002 on UIC60 1:40 is down to 39° from its 70° at 6.4 mm; such a run counts as unstable
 FLANGE_CLIMB = 0.012
+#: first bracket [km/h] of the nonlinear bisection per case, from earlier half-sine runs of the
+#: same reading (the default elastomers: recovers at 270, flanges repeatedly at 288 km/h); each
+#: end is run and checked (lowered or raised until it holds), so it sets the cost, not the result
+NONLINEAR_BRACKET_KMH = {"elastomers": (270.0, 288.0)}
 #: a root with a damped frequency below this [Hz] is real (not an oscillation)
 MIN_FREQUENCY = 1e-3
 #: the paper: stable at 360 km/h, unstable at 392 km/h (§5.3.4); base critical speed "in the
@@ -455,7 +459,8 @@ def run(rerun=False, nonlinear_adaptation_1=False):
     for case in cases:
         # a subcritical Hopf bifurcation: the nonlinear critical speed at or below the linear
         v_lin = (linear[case]["critical_speed_kmh"] or 3.6 * GRID[-1]) / 3.6
-        nonlinear[case] = nonlinear_critical(case, 0.8 * v_lin, 1.05 * v_lin, runs, rerun)
+        lo, hi = NONLINEAR_BRACKET_KMH.get(case, (0.8 * 3.6 * v_lin, 1.05 * 3.6 * v_lin))
+        nonlinear[case] = nonlinear_critical(case, lo / 3.6, hi / 3.6, runs, rerun)
         result = _result(linear, figs, nonlinear)
         _save(result, path)
     result["wall_s"] = time.perf_counter() - t0
