@@ -97,7 +97,7 @@ def time_run(t_end=T_END, rerun=False):
 
 def stress_matrix(bs, locations):
     """The method-D StressMatrix [MPa] of σ_xx at ``locations``."""
-    from fmbs.stress import StressMatrix
+    from fmbs.stress.stress_matrix import StressMatrix
 
     M = bs.stress_load_matrix("D", locations, ["xx"])
     labels = [loc.label() for loc in locations]
