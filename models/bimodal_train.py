@@ -38,7 +38,9 @@ cistern empty), 19.2 t (full): within Y25's 20–22.5 t.
 
 Wheel–rail: S1002 on UIC60 1:40 at 1435 mm (models/ice1_coach.contact_table), FASTSIM 10 × 20,
 μ = 0.36 (the μ of Nadal's 1.2 at 70°, §4.4), rigid rails, a track frame per wheelset on a
-wheelrail.track.Track; ERRI B176 low-level irregularities (models/ice1_coach.irregular_rails).
+wheelrail.track.Track (or, on straight track, on the ground); a periodic lateral alignment of
+both rails (:func:`alignment`) or ERRI B176 low-level irregularities
+(models/ice1_coach.irregular_rails).
 
     fmbs run models/bimodal_train.py --t-end 1
 """
@@ -50,6 +52,7 @@ from fmbs import fe
 from fmbs.flexible.data import FlexibleBodyData
 from models import y25_bogie
 from models.ice1_coach import contact_table, irregular_rails
+from wheelrail.irregularities import RAIL_CHANNELS, IrregularityProfile
 from wheelrail.track import Curve, Straight, Track, Transition
 
 G = 9.81
@@ -66,6 +69,9 @@ Z_CISTERN = y25_bogie.PARAMETERS["z_adapter"] + 1.0         # cistern axis above
 #: the run of ``build_model``: the train centre starts at START on a straight; the leading
 #: bogie meets the transition TRANSITION_AT metres ahead of it
 START, TRANSITION_AT = 40.0, 1.0
+#: the lateral alignment of both rails (:func:`alignment`): wavelength [m], amplitude [m],
+#: cycles (assumed; at 15 m/s a 1.5 Hz yaw of the bogies under their adapters)
+ALIGNMENT = (10.0, 0.004, 6)
 SIMULATION = dict(t_end=2.0, formulation="ggl", rtol=1e-5, atol=1e-7, atol_v=1e-5,
                   dt_out=0.005, keep_jacobian=True, max_order=2)
 
@@ -161,36 +167,78 @@ def track_layout(curve, speed, t_end, radius=300.0, transition=15.0):
                   Curve(rest, radius)])
 
 
+def alignment(start, wavelength=ALIGNMENT[0], amplitude=ALIGNMENT[1], cycles=ALIGNMENT[2],
+              ds=0.1):
+    """A periodic lateral alignment of both rails from ``start`` [m] along the track:
+    y = A (1 − cos(2π (s − start)/λ))/2 over ``cycles`` wavelengths λ (zero with zero slope at
+    both ends), as an IrregularityProfile of the contact element's rail channels."""
+    if not (wavelength > 0 and amplitude >= 0 and cycles >= 1 and 0 < ds <= wavelength / 20):
+        raise ValueError(f"alignment: need wavelength > 0, amplitude >= 0, cycles >= 1 and "
+                         f"0 < ds <= wavelength/20, got {wavelength!r}, {amplitude!r}, "
+                         f"{cycles!r}, {ds!r}.")
+    s = start - 1.0 + ds * np.arange(int(np.ceil((cycles * wavelength + 2.0) / ds)) + 1)
+    inside = (s > start) & (s < start + cycles * wavelength)
+    y = np.where(inside, amplitude * (1 - np.cos(2 * np.pi * (s - start) / wavelength)) / 2,
+                 0.0)
+    zero = np.zeros_like(s)
+    return IrregularityProfile(float(s[0]), ds, np.column_stack([zero, zero, y, y]),
+                               RAIL_CHANNELS)
+
+
 def build_model(law="coulomb", *, track="curve", speed=10.0, t_end=None, n_modes=20,
-                full=True, irregularities=True, table=None, p=y25_bogie.PARAMETERS):
+                full=True, irregularities="alignment", table=None, p=y25_bogie.PARAMETERS,
+                grid=(10, 20), law_bogies=(1, 2, 3, 4), cistern=None):
     """The train at ``speed`` [m/s] with side-block friction ``law`` (a key of
     y25_bogie.LAWS) on ``track`` "curve" (:func:`track_layout`) or "straight", the cistern
-    with ``n_modes`` fixed-interface modes, ``full`` or empty; ERRI B176 low-level
-    irregularities (seed 17) if ``irregularities``. ``t_end`` [s] lays out the track frames
-    (default SIMULATION's)."""
+    with ``n_modes`` fixed-interface modes, ``full`` or empty; ``irregularities``
+    "alignment" (:func:`alignment` from 2 m ahead of the leading wheelset), "erri" (ERRI B176
+    low level, seed 17, faded in from there) or None. ``t_end`` [s] lays out the track frames
+    (default SIMULATION's); ``grid`` FASTSIM's (rows, columns). ``law_bogies``: the bogies
+    (1–4) whose side blocks have ``law``; the others have the "coulomb" law (the switched
+    laws restart the integration at every switch of every element, so validation runs them on
+    the intermediate bogie 2 of Fig. 10 alone). ``cistern``: the cistern's FlexibleBodyData
+    (default ``cistern_data(n_modes, full)``; pass it to reuse one reduction)."""
     if law not in y25_bogie.LAWS:
         raise ValueError(f"`law` must be one of {tuple(y25_bogie.LAWS)}, got {law!r}.")
     if track not in ("curve", "straight"):
         raise ValueError(f"`track` must be 'curve' or 'straight', got {track!r}.")
+    if not set(law_bogies) <= {1, 2, 3, 4} or isinstance(law_bogies, str):
+        raise ValueError(f"`law_bogies` must be bogie numbers 1-4, got {law_bogies!r}.")
     V = float(speed)
     if not (np.isfinite(V) and V > 0):
         raise ValueError(f"`speed` must be positive [m/s], got {speed!r}.")
     t_run = SIMULATION["t_end"] if t_end is None else float(t_end)
     tr = track_layout(track == "curve", V, t_run)
-    rails = irregular_rails(tr.length, seed=17, start=START + BOGIE_X[0] + 2.0) \
-        if irregularities else None
+    ahead = START + BOGIE_X[0] + 2.0
+    if irregularities not in ("alignment", "erri", None):
+        raise ValueError(f"`irregularities` must be 'alignment', 'erri' or None, got "
+                         f"{irregularities!r}.")
+    rails = {"alignment": lambda: alignment(ahead), None: lambda: None,
+             "erri": lambda: irregular_rails(tr.length, seed=17, start=ahead)}[irregularities]()
     tab = contact_table() if table is None else table
     m = fmbs.Model(f"bimodal_train_{law}", gravity=(0, 0, -G))
-    data = cistern_data(n_modes, full)
+    data = cistern_data(n_modes, full) if cistern is None else cistern
     half_A, half_B = UNIT["m"] * G / 2, data.mass * G / 2
     loads = (half_A, half_A + half_B, half_B + half_A, half_A)
-    adapters = [y25_bogie.add_bogie(m, k + 1, START + x, V, load=w,
-                                    friction=y25_bogie.LAWS[law], track=tr, t_run=t_run,
-                                    table=tab, rails=rails, p=p)
+    # the cistern starts in its static deflection on the supports; its support nodes are
+    # displaced by u (FE axes) from the undeformed ones, and the bogies, adapters and rigid
+    # units under them are placed there (units A, bogies 1-2 with the front node; C, 3-4
+    # with the rear), so that the assembly need not move them (it would leave the side
+    # blocks, free along x, behind: a tie preload)
+    eta = static_eta(data, {INTERFACE["front"]: half_B, INTERFACE["rear"]: half_B})
+    u = {key: data.mode_shapes[data.node_index(nid), :3] @ eta for key, nid in INTERFACE.items()}
+    shift = (u["front"][0], u["front"][0], u["rear"][0], u["rear"][0])
+    adapters = [y25_bogie.add_bogie(m, k + 1, START + x + shift[k], V, load=w,
+                                    friction=y25_bogie.LAWS[law if k + 1 in law_bogies
+                                                            else "coulomb"],
+                                    track=tr if track == "curve" else None, t_run=t_run,
+                                    table=tab, rails=rails, p=p, grid=grid)
                 for k, (x, w) in enumerate(zip(BOGIE_X, loads))]
+    for key, a in (("front", adapters[1]), ("rear", adapters[2])):
+        a.add_marker(f"cistern_{key}", (0, 0, Z_CISTERN - RADIUS - p["z_adapter"] + u[key][2]))
     za = p["z_adapter"]
     for name, k in (("unit_A", 0), ("unit_C", 2)):
-        xc = START + (BOGIE_X[k] + BOGIE_X[k + 1]) / 2
+        xc = START + (BOGIE_X[k] + BOGIE_X[k + 1]) / 2 + shift[k]
         u = m.add_body(name, mass=UNIT["m"], inertia=UNIT["I"], position=(xc, 0, UNIT["z"]),
                        velocity=(V, 0, 0))
         dz = za - UNIT["z"]
@@ -201,15 +249,11 @@ def build_model(law="coulomb", *, track="curve", speed=10.0, t_end=None, n_modes
         else:
             m.add_spherical("articulation_3", adapters[2].marker("top"), front)
         m.add_fixed(f"lock_{k + 2}", adapters[k + 1].marker("top"), rear)
-    w = (data.mass * G / 2)
-    cistern = m.add_flexible_body(
-        "cistern", data, position=(START, 0, Z_CISTERN), velocity=(V, 0, 0),
-        eta=static_eta(data, {INTERFACE["front"]: w, INTERFACE["rear"]: w}))
-    # the supports' nodes (z = −R in FE axes) sit 1.0 − R above the adapters' CoG; their
-    # small static deflection is taken by the joints' assembly at finalize
+    cistern = m.add_flexible_body("cistern", data, position=(START, 0, Z_CISTERN),
+                                  velocity=(V, 0, 0), eta=eta)
+    # the supports' nodes (z = −R in FE axes) sit 1.0 − R above the adapters' CoG
     for key, k in (("front", 1), ("rear", 2)):
-        a = adapters[k]
-        top = a.add_marker(f"cistern_{key}", (0, 0, Z_CISTERN - RADIUS - za))
+        top = adapters[k].marker(f"cistern_{key}")
         node = cistern.add_marker(key, node=INTERFACE[key])
         if key == "front":
             m.add_spherical("articulation_2", top, node)

@@ -30,8 +30,10 @@ wheel base 1.8 m, wheels 920 mm, Lenoir damper; the rest "assumed", typical of t
   axlebox springs at ±1.0 m (≈ the UIC 2.0 m spacing);
 - swing bolster: hangers l = 0.35 m (assumed), longitudinal and vertical 2e7 and 5e7 N/m, all
   rotations 1e7 N m/rad (stiff: the hangers guide the bolster), damping 1 % of these in s;
-- side blocks: at ±0.85 m (the UIC side bearer spacing 1.7 m), spring 1e6 N/m with a 10 kN
-  preload per block (a constant-contact side bearer; assumed), longitudinal tie 5e6 N/m,
+- side blocks: at ±0.85 m (the UIC side bearer spacing 1.7 m), spring 1e6 N/m with a 3 kN
+  preload per block (a lightly preloaded constant-contact side bearer, so that the bogies'
+  yaw on the alignment of validation/bimodal_train.py, ±1.1–1.6 kN on the blocks, exceeds
+  μ N in some phases: §4.2's blocks "receive the load due to rolling"; assumed), longitudinal tie 5e6 N/m,
   1e3 N s/m (assumed); μ_d = 0.3, μ_s = 0.4 (steel on steel, dry, assumed: the paper gives no
   values; those of validation/friction_side_block.py);
 - heights above rail: frame CoG 0.55 m, bolster 0.75 m, pivot and side blocks 0.85 m, adapter
@@ -54,7 +56,7 @@ PARAMETERS = dict(
     primary_c=(4.0e6, 1.5e6, 1.0e6), primary_d=(2.0e4, 2.0e4, 1.5e4),
     hanger_length=0.35, bolster_c=(2e7, 0.0, 5e7, 1e7, 1e7, 1e7),
     bolster_d=(2e5, 2e4, 5e5, 1e5, 1e5, 1e5),
-    side_block_half_gauge=0.85, side_block_c=1.0e6, side_block_preload=1.0e4,
+    side_block_half_gauge=0.85, side_block_c=1.0e6, side_block_preload=3.0e3,
     side_block_tie=(5e6, 1e3),
     z_frame=0.55, z_bolster=0.75, z_pivot=0.85, z_adapter=0.95, mu_rail=0.36,
 )
@@ -81,17 +83,24 @@ def static_loads(p, load):
     return on_bolster, primary, primary + p["m_wheelset"] * G / 2
 
 
-def add_bogie(m, k, x, V, *, load, friction, track, t_run, table, rails, p=PARAMETERS):
+def add_bogie(m, k, x, V, *, load, friction, track, t_run, table, rails, p=PARAMETERS,
+              grid=(10, 20)):
     """Bogie ``k`` centred at the track coordinate ``x`` [m] (straight start: x is the world
     x) running at ``V`` [m/s], carrying ``load`` [N] on its adapter; ``friction`` the keyword
     arguments of ``Model.add_joint_friction`` for both side blocks; ``track`` a
-    wheelrail.track.Track laid out for ``t_run`` [s]; ``table`` the contact table; ``rails``
-    an IrregularityProfile or None. Returns the adapter body (marker ``top`` at its CoG)."""
+    wheelrail.track.Track laid out for ``t_run`` [s] (a track frame per wheelset), or None:
+    straight track along the world x, the contact on the ground marker ``track`` at the
+    rolling radius (no track frames: their drivers' spline knots would end the segments of
+    the switched friction laws, fmbs/switching.py); ``table`` the contact table; ``rails`` an
+    IrregularityProfile or None; ``grid`` FASTSIM's (rows, columns). Returns the adapter body
+    (marker ``top`` at its CoG)."""
     from models.ice1_coach import static_contact
 
     if not (np.isfinite(load) and load > 0):
         raise ValueError(f"bogie {k}: `load` must be a positive weight [N], got {load!r}.")
     on_bolster, primary, wheel = static_loads(p, load)
+    if track is None and "track" not in m.ground.markers:
+        m.ground.add_marker("track", (0, 0, p["r0"]))
     zb, zp, za, zf = p["z_bolster"], p["z_pivot"], p["z_adapter"], p["z_frame"]
     frame = m.add_body(f"frame_{k}", mass=p["m_frame"], inertia=p["I_frame"],
                        position=(x, 0, zf), velocity=(V, 0, 0))
@@ -127,15 +136,18 @@ def add_bogie(m, k, x, V, *, load, friction, track, t_run, table, rails, p=PARAM
     z_static = float(np.interp(0.0, table.y, table.z))
     for j, dxw in ((1, p["wheelbase_half"]), (2, -p["wheelbase_half"])):
         name = f"{k}{j}"
-        tf, motion = add_track_frame(m, track, V, s0=x + dxw, t_end=t_run + 0.5,
-                                     height=p["r0"], name=f"track_{name}")
+        if track is None:   # straight track along the world x: the rails at rest
+            marker, motion = m.ground.marker("track"), None
+        else:
+            tf, motion = add_track_frame(m, track, V, s0=x + dxw, t_end=t_run + 0.5,
+                                         height=p["r0"], name=f"track_{name}")
+            marker = tf.marker("contact")
         ws = m.add_body(f"wheelset_{name}", mass=p["m_wheelset"], inertia=p["I_wheelset"],
                         spin_axis="y", position=(x + dxw, 0, p["r0"] + z_static - sink),
                         velocity=(V, 0, 0), angular_velocity=(0, V / r_roll, 0))
         params = contact.pack_table(table, mu=p["mu_rail"], damping=1e5, irregularities=rails,
-                                    track_frame=motion)
-        contact_channels.add_contact(m, f"contact_{name}", tf.marker("contact"),
-                                     ws.add_marker("c"), params)
+                                    track_frame=motion, grid=grid)
+        contact_channels.add_contact(m, f"contact_{name}", marker, ws.add_marker("c"), params)
         z_axle = float(ws.position[2])
         for side, y in (("l", p["primary_half_gauge"]), ("r", -p["primary_half_gauge"])):
             m.add_bushing(f"primary_{name}{side}",
