@@ -33,9 +33,9 @@ wheel base 1.8 m, wheels 920 mm, Lenoir damper; the rest "assumed", typical of t
 - side blocks: at ±0.85 m (the UIC side bearer spacing 1.7 m), spring 1e6 N/m with a 3 kN
   preload per block (a lightly preloaded constant-contact side bearer, so that the bogies'
   yaw on the alignment of validation/bimodal_train.py, ±1.1–1.6 kN on the blocks, exceeds
-  μ N in some phases: §4.2's blocks "receive the load due to rolling"; assumed), longitudinal tie 5e6 N/m,
-  1e3 N s/m (assumed); μ_d = 0.3, μ_s = 0.4 (steel on steel, dry, assumed: the paper gives no
-  values; those of validation/friction_side_block.py);
+  μ N in some phases: §4.2's blocks "receive the load due to rolling"; assumed),
+  longitudinal tie 5e6 N/m, 1e3 N s/m (assumed); μ_d = 0.3, μ_s = 0.4 (steel on steel,
+  dry, assumed: the paper gives no values; those of validation/friction_side_block.py);
 - heights above rail: frame CoG 0.55 m, bolster 0.75 m, pivot and side blocks 0.85 m, adapter
   CoG 0.95 m (assumed).
 """
