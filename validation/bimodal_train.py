@@ -14,9 +14,10 @@ Figures (after the start's transient, t ≥ SETTLE):
 - ``side_block_force_peak_N``: the largest longitudinal side-block force of bogie 2 (either
   block; the force of the block's tie to the adapter along x, the friction force less the
   block's 20 kg of inertia), per law; ``ratio_max_min`` of these peaks;
-- ``phase_ratio_max``: the largest ratio, over windows of WINDOW, of the laws' largest to
-  smallest RMS force (the paper: "several times greater tangential force on the side blocks
-  obtained in some phases of the motion"), and the window;
+- ``phase_ratio_max``: the largest ratio, over windows of WINDOW (those with forces above
+  PHASE_FLOOR of the run's RMS), of the laws' largest to smallest RMS force (the paper:
+  "several times greater tangential force on the side blocks obtained in some phases of the
+  motion"), and the window;
 - ``friction_over_capacity``: max |F_friction| / (μ N) per law, N from the slide's reaction,
   μ the law's peak (μ_s; μ_d for "coulomb"): ≤ 1 for a consistent law;
 - ``nadal_margin``: Nadal's limit (tan δ − μ)/(1 + μ tan δ) at the flange angle δ (the
@@ -48,6 +49,9 @@ from wheelrail.contact import nadal_limit
 SPEED = 15.0            # [m/s] (54 km/h)
 SETTLE = 0.1            # [s] of the start's transient left out of the figures
 WINDOW = 0.1            # [s] of the phase ratio
+#: windows whose smallest RMS force is below this share of the largest RMS over the run are
+#: left out of the phase ratio (near-zero forces: a ratio of two small numbers)
+PHASE_FLOOR = 0.1
 #: the full run: bogie 2 (Fig. 10's) meets the alignment at 0.8 s; the quick one: the
 #: leading bogie 1 (at 0.13 s), two laws, 4 fixed-interface modes, no curve run
 FULL = dict(t_end=1.8, n_modes=14, laws=tuple(y25_bogie.LAWS), bogie=2, curve=1.3)
@@ -134,15 +138,18 @@ def max_y_over_q(res, keep):
 
 def phase_ratio(series):
     """The largest ratio over WINDOW-long windows (t ≥ SETTLE) of the laws' largest to
-    smallest RMS side-block force (both blocks), and where."""
+    smallest RMS side-block force (both blocks), and where; windows whose smallest RMS is
+    below PHASE_FLOOR of the run's largest are left out."""
     t = next(iter(series.values()))[0]
+    floor = PHASE_FLOOR * max(np.sqrt(np.mean(F[tt >= SETTLE] ** 2)) for tt, F in
+                              series.values())
     best, at = 1.0, None
     for a in np.arange(SETTLE, t[-1] - WINDOW + 1e-9, WINDOW):
         rms = []
         for tt, F in series.values():
             sel = (tt >= a) & (tt < a + WINDOW)
             rms.append(np.sqrt(np.mean(F[sel] ** 2)))
-        if min(rms) > 0 and max(rms) / min(rms) > best:
+        if min(rms) > floor and max(rms) / min(rms) > best:
             best, at = max(rms) / min(rms), float(a)
     return {"phase_ratio_max": float(best), "phase_window_s": at}
 

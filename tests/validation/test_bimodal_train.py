@@ -99,3 +99,15 @@ def test_nadal_and_stiction_counts(quick):
     assert quick["switches"]["coulomb_stiction"] >= 2
     assert quick["restarts"]["coulomb_stiction"] >= 1
     assert set(quick["wall_s"]) == {"coulomb", "coulomb_stiction"}
+
+
+def test_law_changes_the_force(quick):
+    """The paper's pattern in the quick run: the blocks of bogie 1 reach μ N with both laws
+    (F/(μN) = 1 at the peaks), so the stiction law's peak exceeds the Coulomb law's by
+    μ_s/μ_d = 0.4/0.3 (5 %: the blocks' normal forces differ between the runs by the roll
+    load; measured 1.32)."""
+    peaks = quick["side_block_force_peak_N"]
+    assert peaks["coulomb_stiction"] > peaks["coulomb"]
+    assert quick["ratio_max_min"] == pytest.approx(0.4 / 0.3, rel=0.05)
+    for law in peaks:
+        assert quick["friction_over_capacity"][law] > 0.99, law
