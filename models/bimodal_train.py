@@ -73,7 +73,11 @@ START, TRANSITION_AT = 40.0, 1.0
 #: cycles (assumed; at 15 m/s a 1.5 Hz yaw of the bogies under their adapters)
 ALIGNMENT = (10.0, 0.004, 6)
 SIMULATION = dict(t_end=2.0, formulation="ggl", rtol=1e-5, atol=1e-7, atol_v=1e-5,
-                  dt_out=0.005, keep_jacobian=True, max_order=2)
+                  dt_out=0.005, keep_jacobian=True)
+#: BDF order limit of validation/bimodal_train.py (``fmbs.simulate(max_order=...)``; not a
+#: key of ``fmbs run``): the A-stable orders 1-2 pass the cistern's and the blocks' lightly
+#: damped modes with larger steps
+MAX_ORDER = 2
 
 
 def cistern_fe(full=False, ends="closed", mesh=MESH):

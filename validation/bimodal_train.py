@@ -68,7 +68,7 @@ def run_law(law, t_end, n_modes, table, data, bogie, track="straight"):
     sim = dict(bimodal_train.SIMULATION)
     sim.pop("t_end")
     t0 = time.perf_counter()
-    res = fmbs.simulate(s, t_end, **sim)
+    res = fmbs.simulate(s, t_end, max_order=bimodal_train.MAX_ORDER, **sim)
     return res, time.perf_counter() - t0
 
 
