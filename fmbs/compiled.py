@@ -28,6 +28,7 @@ from .forces.bump_stop import _bump_stop_jit
 from .forces.bushing import _bushing_jit, relative_frame_coordinates
 from .forces.friction import DELTA_MAX, STATE, STRIBECK_ZONE, friction_capacity, microslip
 from .forces.spring_damper import _spring_damper_jit
+from .forces.tyre import _tyre_jit
 from .forces.user import _user_jit
 from .joints.primitives import dense_rows, evaluate_rows, marker_states
 from .kernel_args import Layout, group_loader, pack
@@ -79,9 +80,9 @@ globals().update(LAYOUT.records)  # ModelArrays, SpringDamperArrays, ...: numba'
 G_MODEL, G_CHANNELS, G_SCRATCH, G_LAYOUT, G_JAC, G_FLEX, G_SWITCH, G_VARIANT = (
     LAYOUT.index[g] for g in ("model", "channels", "scratch", "layout", "jacobian", "flex",
                               "switch", "variant"))
-G_SPRING, G_BUSHING, G_STOP, G_DAMPER, G_APPLIED, G_USER = (
+G_SPRING, G_BUSHING, G_STOP, G_DAMPER, G_APPLIED, G_USER, G_TYRE = (
     LAYOUT.index[g] for g in ("spring_damper", "bushing", "bump_stop", "bilinear_damper",
-                              "applied", "user"))
+                              "applied", "user", "tyre"))
 _group = group_loader(LAYOUT)
 
 
@@ -229,7 +230,7 @@ def _evaluate(t, q, v, lam_full, h, flex):
     (dims, fb_body, fb_qoff, fb_order, fb_inv_ptr, inv_flat, fb_kg_ptr, kg_flat, omega2, tzo,
      fm_marker, fm_body, Phit, Phir, marker_flex, mb_f, ms, mR, Jl, r_f, R_f, fq, rates,
      fgen) = _group(h, G_FLEX)
-    ch_s, ch_b, ch_st, ch_d, ch_a, ch_u = _group(h, G_CHANNELS)
+    ch_s, ch_b, ch_st, ch_d, ch_a, ch_u, ch_t = _group(h, G_CHANNELS)
     nq_rigid, nv_rigid = dims[0], dims[1]
     nb = mass.size
     body_kinematics(q, v, w_mask, r, R, vel, w, wc)
@@ -257,6 +258,7 @@ def _evaluate(t, q, v, lam_full, h, flex):
     _applied_jit(*_group(h, G_APPLIED)[:], fvals, mb_f, P, A, r_f, R_f, f, ch_a)
     _user_jit(*_group(h, G_USER)[:], t, lam_full, fvals, mb_f, P, A, V, W, r_f, R_f, w, wc, f,
               ch_u)
+    _tyre_jit(*_group(h, G_TYRE)[:], fvals, mb_f, P, A, V, W, r_f, R_f, f, ch_t)
     if flex is not None and fb_body.size > 0:  # also a flexible body truncated to 0 modes
         fq[:] = 0.0
         flexk.fold_marker_loads(nb, fm_marker, fm_body, fb_body, fb_qoff, Phit, Phir, Jl, r, R,

@@ -525,6 +525,20 @@ class Model:
             damping_low=damping_low, damping_high=damping_high, knee_velocity=knee_velocity,
             rebound=rebound))
 
+    def add_tyre(self, name, road_marker, wheel_marker, *, radius, stiffness, damping=0.0,
+                 road=0.0, profile=None, contact_length=0.0, tangential_stiffness=(0.0, 0.0),
+                 tangential_damping=(0.0, 0.0)):
+        """Point-contact radial tyre (fmbs/forces/tyre.py): the wheel centre ``wheel_marker``
+        over the road frame ``road_marker`` (z the road normal, x the travel direction).
+        Radial force k δ + c δ̇ ≥ 0 with δ = ``radius`` − (z − h) [m], k [N/m], c [N s/m];
+        the road height h = ``road`` (a number, time function or input) + ``profile`` (x, h)
+        [m], the profile enveloped over ``contact_length`` [m]; ``tangential_stiffness`` and
+        ``tangential_damping`` (x, y) hold the contact patch of a standing tyre on a time road."""
+        return self._add_force("tyre", name, (road_marker, wheel_marker), dict(
+            radius=radius, stiffness=stiffness, damping=damping, road=road, profile=profile,
+            contact_length=contact_length, tangential_stiffness=tangential_stiffness,
+            tangential_damping=tangential_damping))
+
     def add_force(self, name, marker, *, force=(0.0, 0.0, 0.0), torque=(0.0, 0.0, 0.0),
                   frame="world"):
         """Applied force [N] at the marker origin and torque [N m]; each component a number or a

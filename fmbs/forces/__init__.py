@@ -5,9 +5,10 @@ from .bilinear_damper import BilinearDamper
 from .bump_stop import BumpStop
 from .bushing import Bushing, trailing_arm_matrix
 from .spring_damper import SpringDamper
+from .tyre import Tyre
 from .user import UserForce
 
 FAMILIES = {cls.family: cls for cls in (SpringDamper, Bushing, BumpStop, BilinearDamper,
-                                        Applied, UserForce)}
+                                        Applied, UserForce, Tyre)}
 
 __all__ = ["FAMILIES", "trailing_arm_matrix"]

@@ -52,7 +52,7 @@ LAYER = {
     "fmbs.forces": 1, "fmbs.forces.applied": 1, "fmbs.forces.base": 1,
     "fmbs.forces.bilinear_damper": 1, "fmbs.forces.bump_stop": 1, "fmbs.forces.bushing": 1,
     "fmbs.forces.friction": 1, "fmbs.forces.kinematics": 1, "fmbs.forces.spring_damper": 1,
-    "fmbs.forces.user": 1,
+    "fmbs.forces.tyre": 1, "fmbs.forces.user": 1,
     "fmbs.flexible": 1, "fmbs.flexible.data": 1, "fmbs.flexible.kernels": 1,
     # 0 base: FE library, integrators, results and their files, rotations, time functions,
     #   and the helpers that import nothing of fmbs (checks, 3-vectors, callbacks, kernel
