@@ -15,15 +15,38 @@ a mid-size body-on-frame SUV (assumed: LENGTH 4.8 m, rails 0.9 m apart, about th
   cross-member web.
 
 Free section parameters, tuned (:func:`tune`, a scipy least-squares on the log errors of the
-first four Table 4.1 frequencies on the tuning mesh, the result stored in ``TUNED``): rail
-height and width, rail and cross-member plate thicknesses. The local mode (52.73 Hz) is not a
-target: the chapter does not say what deforms.
+first four Table 4.1 frequencies on the default mesh, the result stored in ``TUNED``): rail
+height 168 mm and width 72 mm, rail plate 3.9 mm, cross-member plate 2.0 mm, cross members
+34 % of the rail height, and a mass factor 2.34 on the plates (brackets, welds, bolts and
+coating the shells leave out): the frame weighs 407 kg, about twice a real mid-size SUV
+frame's 180–250 kg (assumed range). The chapter gives no mass; with the steel's mass alone
+no section in the bounds reached the low torsion and cross bending (the start section of
+118 kg: torsion 31.3 Hz, +34 %, cross bending 51.8 Hz, +49 %), so the missing mass is
+smeared over the plates. The local mode (52.73 Hz) is not a target: the chapter does not
+say what deforms.
+
+Measured (``free_free_modes``): default mesh 0.07 m (15 012 DOF, eigensolution 1.2 s):
+first torsion 23.36 Hz (−0.1 %), first bending 29.01 (0.0 %), cross bending 34.68 (0.0 %),
+second torsion 49.08 (+0.2 %), MAC 0.98, 0.99, 0.98, 0.95; the first local mode 46.64 Hz
+(a panel mode, below the second torsion where the chapter has its local mode above it).
+Mesh convergence, 0.035 m (47 256 DOF, 6.8 s): 22.54, 28.07, 32.95, 47.20 Hz, 3–5 % lower.
 
 Mode types (:func:`classify`): the MAC (Allemang & Brown) of each FE mode's nodal translations
 with the reference shapes of a free–free ladder: first and second torsion u_z = y cos(jπs/L)
 (j = 1, 2; the free–free rod's twist), vertical bending u_z = φ(s) and cross (lateral) bending
 u_y = φ(s), φ the free–free beam's first mode (β L = 4.7300), s from the rear end; a mode whose
 best MAC is below MAC_LOCAL is "local deformation".
+
+Vehicle (:func:`build`; every value assumed for a 2.1 t body-on-frame SUV, with its reasoning
+at its constant): the frame a Craig–Bampton body (19 interface nodes, N_FIXED fixed-interface
+modes, the first N_MODES orthogonalised modes, 2 % damping); the body (1150 kg) on eight
+rubber mounts, the engine (220 kg) on two and the gearbox (80 kg) on one (bushings); the
+front corners (55 kg) on vertical guides at the spring seats (the double wishbones' wheel
+travel, prismatic joints) with coil-over spring–dampers; the rear rigid axle (130 kg) on one
+link bushing (x, y, pitch, yaw held: the five links) with two springs and two inclined
+dampers; four point-contact tyres (fmbs/forces/tyre.py) on the road inputs ``INPUTS``, each
+over its own road marker, the standing tyre's tangential springs holding the vehicle (a
+four-poster rig: the road moves under the wheels, the rear WHEELBASE/SPEED later).
 """
 
 from __future__ import annotations
@@ -239,7 +262,7 @@ def free_free_modes(frame=None, n=8):
 
 def mac_sorted(freqs, types, macs):
     """{Table 4.1 type: (frequency [Hz], MAC)}: the first mode of each type (module
-    docstring); the local deformation the first local mode above the first torsion."""
+    docstring), NaN where none is among the modes given."""
     out = {}
     for f, t, v in zip(freqs, types, macs):
         if t not in out:

@@ -81,6 +81,15 @@ def sn_curve():
     return c.with_lower_branch(c.k_1)
 
 
+def mileage_1e4km(damage, duration):
+    """Fatigue mileage [1e4 km] of eq. 4.7, D_i = v t n_i: the distance v t of one block of
+    ``duration`` [s] at SPEED times the n_i = 1/``damage`` blocks to failure."""
+    d = np.asarray(damage, float)
+    with np.errstate(divide="ignore"):
+        return np.where(d > 0.0, sf.SPEED * float(duration) / np.where(d > 0, d, 1.0) / 1e7,
+                        np.inf)
+
+
 def directions(n=12):
     """Unit vectors on a half sphere (n polar × 2n azimuthal steps): the critical planes."""
     out = [(0.0, 0.0, 1.0)]
@@ -198,10 +207,8 @@ def run(quick=False, seed=0, plots=True):
     factor = (1.0 / (1.0 - mean_static / R_M_MPA)) ** k  # Goodman at the static mean
     d_spec = np.array([spec[f"{n}.sdd"].damage["dirlik"] for n in names]) * factor
     times["spectral"] = time.perf_counter() - t0
-    dist_1e4km = sf.SPEED * T / 1e7  # distance of one block [1e4 km]
-    mileage = {m: [float(dist_1e4km / d[i]) if d[i] > 0 else float("inf") for i in order]
-               for m, d in dmg.items()}
-    mileage["spectral_D"] = [float(dist_1e4km / d) for d in d_spec]
+    mileage = {m: mileage_1e4km(d[order], T).tolist() for m, d in dmg.items()}
+    mileage["spectral_D"] = mileage_1e4km(d_spec, T).tolist()
     ratio = [float(d / dmg["D"][i]) for d, i in zip(d_spec, order)]
     dyn = {m: v[:, order] - v[:, order].mean(axis=0) for m, v in s_dd.items()}
     rms_d = np.sqrt(np.mean(dyn["D"] ** 2))

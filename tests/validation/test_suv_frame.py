@@ -14,6 +14,11 @@
   the band 0.011–2.83 cycle/m) within Δn/n1 (5.5 %: the grid's first line lies up to Δn
   above n1, where S ∝ n⁻²).
 - The vehicle at its static equilibrium: the tyre loads add up to the total weight (1e-6).
+- The S–N curve against its closed form: S_1000 = 0.9 R_m, S_e = 0.38 R_m at 10⁶ (Juvinall),
+  k = 3 / log10(S_1000/S_e), the knee at 99 % survival moved by 10^(z(0.01) 0.1) (1e-12).
+- Eq. 4.7 read as D_i = v t / damage: Table 4.4's rows 1 and 2 (8.40e-6 → 2.38e4 km,
+  5.64e-6 → 3.55e4 km; the table's rounding, 0.5 %).
+- The critical-plane weights give dᵀσd of a random tensor (1e-12).
 - Bad input: clear errors.
 """
 
@@ -23,6 +28,7 @@ import pytest
 import fmbs
 from fmbs.linear import spectra
 from models import suv_frame as sf
+from validation import suv_frame as vsf
 
 
 @pytest.fixture(scope="module")
@@ -113,3 +119,29 @@ def test_bad_road_input():
         sf.road_profiles(-1.0)
     with pytest.raises(ValueError, match="not road inputs"):
         sf.build(frame=None, data=None, inputs={"road_xx": 0.0})
+
+
+def test_sn_curve_is_juvinall_at_99_percent_survival():
+    c = vsf.sn_curve()
+    s1000, se = 0.9 * 440.0, 0.38 * 440.0
+    assert c.k_1 == pytest.approx(3.0 / np.log10(s1000 / se), rel=1e-12)
+    assert c.k_2 == c.k_1
+    assert c.SD == pytest.approx(se, rel=1e-12)
+    from scipy.stats import norm
+    assert c.ND == pytest.approx(1e6 * 10 ** (norm.ppf(0.01) * 0.1), rel=1e-12)
+
+
+def test_mileage_is_equation_4_7_of_table_4_4():
+    np.testing.assert_allclose(vsf.mileage_1e4km([8.40e-6, 5.64e-6], 20.0), [2.38, 3.55],
+                               rtol=5e-3)
+    assert vsf.mileage_1e4km([0.0], 20.0)[0] == np.inf
+
+
+def test_critical_plane_weights_give_the_normal_stress():
+    rng = np.random.default_rng(3)
+    d = vsf.directions()
+    np.testing.assert_allclose(np.linalg.norm(d, axis=1), 1.0, rtol=1e-12)
+    xx, yy, zz, xy, yz, xz = rng.standard_normal(6)
+    T = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    np.testing.assert_allclose(vsf.normal_weights(d) @ [xx, yy, zz, xy, yz, xz],
+                               np.einsum("di,ij,dj->d", d, T, d), rtol=1e-12, atol=1e-12)
