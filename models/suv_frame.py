@@ -20,9 +20,9 @@ height 168 mm and width 72 mm, rail plate 3.9 mm, cross-member plate 2.0 mm, cro
 34 % of the rail height, and a mass factor 2.34 on the plates (brackets, welds, bolts and
 coating the shells leave out): the frame weighs 407 kg, about twice a real mid-size SUV
 frame's 180–250 kg (assumed range). The chapter gives no mass; with the steel's mass alone
-no section in the bounds reached the low torsion and cross bending (the start section of
-118 kg: torsion 31.3 Hz, +34 %, cross bending 51.8 Hz, +49 %), so the missing mass is
-smeared over the plates. The local mode (52.73 Hz) is not a target: the chapter does not
+the least squares over the five section parameters alone stalled at 6 % RMS log error
+(the start section of 118 kg: torsion 31.3 Hz, +34 %, cross bending 51.8 Hz, +49 %), so the
+missing mass is smeared over the plates. The local mode (52.73 Hz) is not a target: the chapter does not
 say what deforms.
 
 Measured (``free_free_modes``): default mesh 0.07 m (15 012 DOF, eigensolution 1.2 s):
