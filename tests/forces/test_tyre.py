@@ -163,3 +163,36 @@ def test_bad_input_names_the_element_and_argument(kwargs, error, match):
 def test_enveloping_gain_refuses_a_negative_length():
     with pytest.raises(ValueError, match="contact_length"):
         enveloping_gain(1.0, -0.1)
+
+
+def test_law_tangents_are_the_derivatives_of_the_law():
+    """∂F/∂x, ∂F/∂ẋ of the law against central differences (step 1e-7 m: truncation zero on
+    a linear profile segment, round-off ~1e-8 relative), on a sloped profile and on a time
+    road with tangential springs."""
+    from fmbs.forces.tyre import _tyre_law_jit
+
+    fvals = np.array([[0.004, 0.3, 0.0]])  # h_t, ḣ_t of the one time function
+    cases = [  # (profile x, h, tangential k, c)
+        (np.array([-1.0, 1.0]), np.array([0.0, 0.02]), (0.0, 0.0), (0.0, 0.0)),
+        (np.zeros(0), np.zeros(0), (1.5e5, 1.2e5), (900.0, 700.0)),
+    ]
+    for xs, hs, kt, ct in cases:
+        args = (np.zeros(1, np.int64), np.array([R0]), np.array([2e5]), np.array([300.0]),
+                np.array([kt]), np.array([ct]), np.zeros(1), xs, hs,
+                np.array([0, xs.size], np.int64), fvals)
+        X, Xd = np.array([[0.05, -0.01, R0 - 0.01]]), np.array([[2.0, 0.1, -0.2]])
+
+        def law(X, Xd):
+            W, Wx, Wxd = np.zeros((1, 3)), np.zeros((1, 3, 3)), np.zeros((1, 3, 3))
+            _tyre_law_jit(*args, X, Xd, W, Wx, Wxd)
+            return W[0], Wx[0], Wxd[0]
+
+        _, Jx, Jxd = law(X, Xd)
+        h = 1e-7
+        for m in range(3):
+            e = np.zeros((1, 3))
+            e[0, m] = h
+            np.testing.assert_allclose((law(X + e, Xd)[0] - law(X - e, Xd)[0]) / (2 * h),
+                                       Jx[:, m], rtol=1e-6, atol=1e-3)
+            np.testing.assert_allclose((law(X, Xd + e)[0] - law(X, Xd - e)[0]) / (2 * h),
+                                       Jxd[:, m], rtol=1e-6, atol=1e-3)
