@@ -9,22 +9,24 @@
    the body modes' decay), BodyLoads over the T = 20 s of the chapter's record.
 3. Hot spots: ``screen_time`` (range of the signed von Mises stress, method D) over every
    shell node and surface; the N_CANDIDATES first go on.
-4. Stress at each candidate, three ways: method D (modal, Arczewski & Frączek §3), method C
-   (inertia relief: the quasi-static unit-load method with every marker wrench) and "C16"
-   (method C with only the 16 load components of Table 4.3, the chapter's input). σ is the
-   normal stress on the direction of the largest variance of σ_D(t) (a critical plane over
-   DIRECTIONS directions), its static part included (Goodman needs the mean).
+4. Stress at each candidate, three ways: method C (inertia relief: the quasi-static unit-load
+   method with every interface load of the frame), "C16" (method C with only the 16 load
+   components of Table 4.3, the chapter's input) and method D (modal, Arczewski & Frączek §3,
+   the N_MODES kept modes). σ is the normal stress on the direction of the largest variance
+   of σ_D(t) (a critical plane over ``directions()``), its static part included (Goodman
+   needs the mean).
 5. Fatigue: S–N from R_m = 440 MPa (fatigue.sn_curve_from_tensile_strength, Juvinall's
    estimate), s_logN = 0.1 and 99 % survival (the chapter §4.4.1–4.4.2), continued below the
    knee with its slope (elementary Miner, so that the spectral closed forms apply: Dirlik
    needs one slope); Goodman (MeanStressCorrection("goodman", R_m = 440)); rainflow (ASTM
-   E1049) and Miner per location, the ten worst by the C16 damage (the chapter's method);
-   mileage of eq. 4.7, D_i = v t n_i with n_i = 1/damage of the t = 20 s block.
-6. Spectral: ``linearize`` at the equilibrium with the body-load outputs, the covariance of
-   the road input (suv_frame.road_excitation, frequency route, order 2), P(σ) = B P(y) Bᵀ of
-   method D (Dietz et al., eq. 7), Dirlik's damage with the Goodman factor (1 − σ_m/R_m)^−k of
-   the static mean (exact for a single-slope curve at a constant mean); against the time
-   domain's damage of the same σ (ratio per location: ``spectral_vs_time_damage``).
+   E1049) and Miner per location; the ten worst by the damage of RANK_METHOD = C; mileage of
+   eq. 4.7, D_i = v t n_i with n_i = 1/damage of the t = 20 s block.
+6. Spectral, for methods C and D: ``linearize`` at the equilibrium with the body-load outputs,
+   the covariance of the road input (suv_frame.road_excitation, frequency route, order 2) of
+   σ = B y (``stress_statespace``; Dietz et al., eq. 7), Dirlik's damage with the Goodman
+   factor (1 − σ_m/R_m)^−k of the static mean (exact for a single-slope curve at a constant
+   mean); against the time domain's damage of the same σ (``spectral_vs_time_damage``) and
+   the variance of the run's σ against the covariance's (``variance_time_vs_covariance``).
 
 Tolerances (tests/validation/test_suv_frame.py): the four tuned modes within 10 % of Table 4.1
 (the chapter's own calculation is 1–5 % from its test); Dirlik against rainflow within a
@@ -61,7 +63,8 @@ from models import suv_frame as sf
 OUT = Path("out/validation/suv_frame")
 T0 = 2.0                 # [s] transient dropped
 DT_OUT = 0.005           # [s] output step (10 samples per period at 20 Hz)
-N_CANDIDATES = 40
+N_CANDIDATES = 100
+RANK_METHOD = "C"        # the quasi-static unit-load method with every interface load
 N_WORST = 10
 PA_TO_MPA = 1e-6
 R_M_MPA = sf.R_M * PA_TO_MPA
@@ -192,24 +195,30 @@ def run(quick=False, seed=0, plots=True):
     dmg = {m: np.array([fatigue_of(s[:, j], curve, goodman) for j in range(len(cand))])
            for m, s in s_dd.items()}
     times["stress_and_rainflow"] = time.perf_counter() - t0
-    order = np.argsort(-dmg["C16"])[:N_WORST]
+    order = np.argsort(-dmg[RANK_METHOD])[:N_WORST]
     t0 = time.perf_counter()
     lin = linearize(base, q_eq, np.zeros(base.nv), outputs=body_load_outputs("frame"))
     ss = body_load_statespace(lin, "frame")
     cols = [c for c in columns if c in ss.outputs]
     names = [f"worst{r + 1}" for r in range(len(order))]
-    BD = np.einsum("lc,lcy->ly", w, Bs["D"])  # σ_dd per unit y of method D
-    Bw = StressMatrix(BD[order][:, [columns.index(c) for c in cols]], cols, names, ["sdd"])
-    cov = covariance(stress_statespace(ss, Bw), sf.road_excitation(), "frequency", order=2)
-    spec = spectral_fatigue(cov, curve, MeanStressCorrection("none"), duration=T)
     k = curve.k_1
-    mean_static = BD[order] @ y0
-    factor = (1.0 / (1.0 - mean_static / R_M_MPA)) ** k  # Goodman at the static mean
-    d_spec = np.array([spec[f"{n}.sdd"].damage["dirlik"] for n in names]) * factor
+    d_spec, var_ratio, mean_static = {}, {}, {}
+    for m in ("C", "D"):
+        Bm = np.einsum("lc,lcy->ly", w, Bs[m])[order]  # σ_dd per unit y
+        Bw = StressMatrix(Bm[:, [columns.index(c) for c in cols]], cols, names, ["sdd"])
+        cov = covariance(stress_statespace(ss, Bw), sf.road_excitation(), "frequency",
+                         order=2)
+        spec = spectral_fatigue(cov, curve, MeanStressCorrection("none"), duration=T)
+        mean_static[m] = Bm @ y0
+        factor = (1.0 / (1.0 - mean_static[m] / R_M_MPA)) ** k  # Goodman at the static mean
+        d_spec[m] = np.array([spec[f"{n}.sdd"].damage["dirlik"] for n in names]) * factor
+        var_ratio[m] = [float(s_dd[m][:, i].var() / spec[f"{n}.sdd"].m["m0"])
+                        for i, n in zip(order, names)]
     times["spectral"] = time.perf_counter() - t0
     mileage = {m: mileage_1e4km(d[order], T).tolist() for m, d in dmg.items()}
-    mileage["spectral_D"] = mileage_1e4km(d_spec, T).tolist()
-    ratio = [float(d / dmg["D"][i]) for d, i in zip(d_spec, order)]
+    for m in d_spec:
+        mileage[f"spectral_{m}"] = mileage_1e4km(d_spec[m], T).tolist()
+    ratio = {m: [float(d / dmg[m][i]) for d, i in zip(d_spec[m], order)] for m in d_spec}
     dyn = {m: v[:, order] - v[:, order].mean(axis=0) for m, v in s_dd.items()}
     rms_d = np.sqrt(np.mean(dyn["D"] ** 2))
     versus = {m: {"dynamic_rms_difference": float(np.sqrt(np.mean((dyn[m] - dyn["D"]) ** 2))
@@ -219,23 +228,22 @@ def run(quick=False, seed=0, plots=True):
                                                         - s_dd["D"][:, order].mean(axis=0))
                                                  .max())}
               for m in ("C", "C16")}
-    var_ratio = [float(dyn["D"][:, r].var() / spec[f"{n}.sdd"].m["m0"])
-                 for r, n in enumerate(names)]
-    worst_damage = float(dmg["C16"][order[0]])
+    worst_damage = float(dmg[RANK_METHOD][order[0]])
     # damage ∝ σ^k: the stress factor that would give Table 4.4's worst damage (8.40e-6)
     factor_needed = float((PAPER_WORST_DAMAGE / worst_damage) ** (1.0 / k))
     worst = [{"node": int(cand[i].node), "layer": cand[i].layer,
               "nearest_interface": _nearest(frame, cand[i].node),
-              "static_mpa": float(mean_static[r]),
+              "static_mpa": float(mean_static[RANK_METHOD][r]),
               "rms_mpa": float(s_dd["D"][:, i].std())} for r, i in enumerate(order)]
     out = {"modes_hz": mode_out,
-           "mileage_1e4km": {"fmbs": mileage["C16"], "paper": list(PAPER_MILEAGE),
-                             "by_method": mileage},
-           "spectral_vs_time_damage": {"dirlik_over_rainflow": ratio,
-                                       "median": float(np.median(ratio))},
+           "mileage_1e4km": {"fmbs": mileage[RANK_METHOD], "paper": list(PAPER_MILEAGE),
+                             "method": RANK_METHOD, "by_method": mileage},
+           "spectral_vs_time_damage": {m: {"dirlik_over_rainflow": r,
+                                           "median": float(np.median(r))}
+                                       for m, r in ratio.items()},
            "quasi_static_vs_modal": versus,
            "variance_time_vs_covariance": var_ratio,
-           "worst_damage_per_block": {"fmbs_C16": worst_damage, "paper": PAPER_WORST_DAMAGE},
+           "worst_damage_per_block": {"fmbs": worst_damage, "paper": PAPER_WORST_DAMAGE},
            "stress_factor_for_paper_worst": factor_needed,
            "worst_locations": worst,
            "sn_curve": {"k": float(curve.k_1), "ND": float(curve.ND), "SD_mpa": float(curve.SD)},
