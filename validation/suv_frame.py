@@ -28,13 +28,20 @@
    mean); against the time domain's damage of the same σ (``spectral_vs_time_damage``) and
    the variance of the run's σ against the covariance's (``variance_time_vs_covariance``).
 
-Tolerances (tests/validation/test_suv_frame.py): the four tuned modes within 10 % of Table 4.1
-(the chapter's own calculation is 1–5 % from its test); Dirlik against rainflow within a
-factor 2 on 20 s (one realisation: the statistical scatter of a 20 s damage at k ≈ 9 is tens
-of per cent; Dirlik's own ±15–20 % on Gaussian processes, Zorman, Slavič & Boltežar, MSSP 190
-(2023) 110149). The mileages are reported beside Table 4.4, not asserted: the frame's
-geometry, the body mounts and the stress concentrations of the chapter's 126 239-element
-model are unknown (docs/suv_frame.md).
+Measured (full run, 20 s, mesh 0.07 m, 30 modes; docs/suv_frame.md has the table): modes
+23.36, 29.01, 34.68, 49.08 Hz (Table 4.1 within 0.2 %); worst damage per block 3.09e-12 by
+method C against Table 4.4's 8.40e-6 (mileage 6.5e10 km against 2.38e4 km; the stress factor
+that closes the gap is 6.4, k = 8.01); Dirlik over rainflow, median 0.85 (C, 0.70–1.97) and
+0.89 (D, 0.78–1.59) over the ten worst; the variance of the run's σ over the covariance's
+0.93–1.01; C against D: dynamic RMS ratio 1.13, difference 48 % (D keeps 30 of 118 modes,
+not the static shapes at the load patches); C16 has 6 % of D's dynamic stress at these
+locations. Wall time 128 s (simulate 93 s), quick run QUICK_WALL.
+
+The suite (tests/validation/test_suv_frame.py) asserts the modes (1 %), the road's variance
+and coherence, the static tyre loads, the S–N curve, eq. 4.7 and the critical-plane weights;
+the run above is measured here, not asserted (its 2 min exceed the suite's budget). The
+mileages are reported beside Table 4.4: the frame's geometry, the body mounts and the stress
+concentrations of the chapter's 126 239-element model are unknown (docs/suv_frame.md).
 """
 
 from __future__ import annotations
