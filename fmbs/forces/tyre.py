@@ -31,9 +31,9 @@ c_x ẋ² + c_y ẏ² in contact, the stored energy where the force is cut on a 
 import numpy as np
 from numba import njit
 
-from ..checks import real_array
+from ..checks import real_array, time_value
 from ..vec3 import add, col3, cross, dot, row3, scale, sub
-from .base import ForceFamily, TablePack, check_number, check_table, time_function_components
+from .base import ForceFamily, TablePack, check_number, check_table
 from .kinematics import apply_force, pair_power
 from .spring_damper import _antiderivative, interp_slope
 
@@ -237,7 +237,7 @@ class Tyre(ForceFamily):
         check_number(label, "radius", p["radius"], positive=True)
         check_number(label, "stiffness", p["stiffness"], positive=True)
         check_number(label, "damping", p["damping"], nonnegative=True)
-        p["road"] = time_function_components(label, "road", (p["road"], 0.0, 0.0))[0]
+        p["road"] = time_value(label, "road", p["road"])
         p["profile"] = check_table(label, "profile", p["profile"])
         check_number(label, "contact_length", p["contact_length"], nonnegative=True)
         if p["contact_length"] > 0.0 and p["profile"] is None:
