@@ -35,7 +35,8 @@ that closes the gap is 6.4, k = 8.01); Dirlik over rainflow, median 0.85 (C, 0.7
 0.89 (D, 0.78–1.59) over the ten worst; the variance of the run's σ over the covariance's
 0.93–1.01; C against D: dynamic RMS ratio 1.13, difference 48 % (D keeps 30 of 118 modes,
 not the static shapes at the load patches); C16 has 6 % of D's dynamic stress at these
-locations. Wall time 128 s (simulate 93 s), quick run QUICK_WALL.
+locations. Wall time 128 s (simulate 93 s); quick run (2 s of road) 38 s of stages
+(simulate 19 s) plus the imports.
 
 The suite (tests/validation/test_suv_frame.py) asserts the modes (1 %), the road's variance
 and coherence, the static tyre loads, the S–N curve, eq. 4.7 and the critical-plane weights;
