@@ -22,8 +22,8 @@ coating the shells leave out): the frame weighs 407 kg, about twice a real mid-s
 frame's 180–250 kg (assumed range). The chapter gives no mass; with the steel's mass alone
 the least squares over the five section parameters alone stalled at 6 % RMS log error
 (the start section of 118 kg: torsion 31.3 Hz, +34 %, cross bending 51.8 Hz, +49 %), so the
-missing mass is smeared over the plates. The local mode (52.73 Hz) is not a target: the chapter does not
-say what deforms.
+missing mass is smeared over the plates. The local mode (52.73 Hz) is not a target: the
+chapter does not say what deforms.
 
 Measured (``free_free_modes``): default mesh 0.07 m (15 012 DOF, eigensolution 1.2 s):
 first torsion 23.36 Hz (−0.1 %), first bending 29.01 (0.0 %), cross bending 34.68 (0.0 %),

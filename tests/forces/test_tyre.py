@@ -196,3 +196,27 @@ def test_law_tangents_are_the_derivatives_of_the_law():
                                        Jx[:, m], rtol=1e-6, atol=1e-3)
             np.testing.assert_allclose((law(X, Xd + e)[0] - law(X, Xd - e)[0]) / (2 * h),
                                        Jxd[:, m], rtol=1e-6, atol=1e-3)
+
+
+def test_energy_balance_holds_with_the_road_doing_work():
+    """An undamped wheel on a sine road, in contact throughout: the tyre's potential ½ k δ²
+    and the road's work F_z ḣ_t (fmbs/energy.py) keep the balance T + V_g + V_e − W_ext
+    constant to the integrator's error (rtol 1e-9: measured 1.2e-7 J against a total
+    variation of 2.4 J of the road's work; asserted 1e-5 J), and the tyre dissipates
+    nothing."""
+    m = fmbs.Model("bounce", gravity=(0.0, 0.0, -G))
+    z0 = R0 - 40.0 * G / 2e5
+    w = m.add_body("wheel", mass=40.0, inertia=(1, 1, 1), position=(0, 0, z0))
+    m.add_prismatic("slide", m.ground.add_marker("g", (0, 0, z0)), w.add_marker("c"))
+    m.add_tyre("tyre", m.ground.add_marker("road"), "wheel.c", radius=R0, stiffness=2e5,
+               road=timefn.harmonic(0.001, 2 * np.pi * 3.0))
+    res = fmbs.simulate(m.finalize(), 0.5, dt_out=2.5e-4, rtol=1e-9, atol=1e-10)
+    assert res.channel("force/tyre/force")[:, 2].min() > 0.0
+    E = res.channel("force/tyre/energies")
+    assert np.abs(E[:, 1]).max() < 1e-6  # no dissipated power
+    np.testing.assert_allclose(E[:, 0], 0.5 * 2e5 * res.channel("force/tyre/deflection") ** 2,
+                               rtol=1e-12)
+    B = res.channel("system/energy_balance")[:, -1]
+    exchanged = np.abs(np.diff(res.channel("system/energy_balance")[:, -2])).sum()
+    assert exchanged > 1.0
+    assert np.abs(B - B[0]).max() < 1e-5
