@@ -33,8 +33,9 @@ Measured (full run, 20 s, mesh 0.07 m, 30 modes; docs/suv_frame.md has the table
 method C against Table 4.4's 8.40e-6 (mileage 6.5e10 km against 2.38e4 km; the stress factor
 that closes the gap is 6.4, k = 8.01); Dirlik over rainflow, median 0.85 (C, 0.70–1.97) and
 0.89 (D, 0.78–1.59) over the ten worst; the variance of the run's σ over the covariance's
-0.93–1.01; C against D: dynamic RMS ratio 1.13, difference 48 % (D keeps 30 of 118 modes,
-not the static shapes at the load patches); C16 has 6 % of D's dynamic stress at these
+0.93–1.01; C against D: dynamic RMS ratio 1.13, difference 48 % (D keeps 30 modes, not the
+static shapes at the load patches; with all 112: 1.003 and 2.8 %, static 0.24 MPa, quick
+run); C16 has 6 % of D's dynamic stress at these
 locations. Wall time 128 s (simulate 93 s); quick run (2 s of road) 38 s of stages
 (simulate 19 s) plus the imports.
 
