@@ -11,8 +11,9 @@ D4.2 Table 6 (ERRI B176 low-level irregularities faded in over the first 30 m), 
 output every 2 ms (20 points per cycle of the 9.5 Hz bending mode, so that rainflow sees its
 peaks). Time (the shared two-core machine, a fresh clone, README "Set-up"): ``fmbs run``
 2 min 34 s from a cold numba cache, of which the run 23 s (4958 steps, 1066 rejected); warm,
-the run 16 s and ``fmbs durability`` (both conditions of the example) about 40 s. The
-2-minute target of issue 16 for the first run is not met yet.
+the run 10–16 s and ``fmbs durability`` (both conditions of the example) 37 s. The 2-minute
+target of issue 16 for the first run is not met yet. Result: worst location node 14 y−z+,
+4.2e-11 per km of service, life 2.4e10 km.
 """
 
 import numpy as np

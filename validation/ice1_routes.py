@@ -36,8 +36,10 @@ the covariance 119 s; the six hot spots are sole-bar and cantrail fibres at node
   4.3–5.1e-11 (0.58–0.90 of rainflow), over all wavelengths 4.8–5.7e-11: the RMS ratio to
   the power 4–5, as the lower branch's slope 5 makes it.
 - Before the spectral route integrated the curve as given (fatigue.damage_intensity_sn),
-  Dirlik continued the slope 3 below the knee: the main job's covariance condition gave
-  7.0e-9 per km against the time run's 5e-11, a factor 140 that was the S–N curve alone.
+  Dirlik continued the slope 3 below the knee: the main job's covariance condition (this
+  condition) gave 7.0e-9 per km; on the curve as given it gives 5.6e-11, beside the 300 km/h
+  time run's 3.8e-11 (examples/durability_ice1.toml): the factor of 140 between the routes
+  was the S–N curve alone.
 """
 
 import argparse
