@@ -53,6 +53,8 @@ from .integrate import Event
 STICK, SLIP = "stick", "slip"
 CLOSED, OPEN = "closed", "open"
 GAP_TOL = 1e-9  # [m] a contact whose gap is at most this at the start is closed
+#: a friction joint whose rate at the start is at most this times max(1, |v|∞) sticks
+START_RATE_ROUNDOFF = 64.0 * np.finfo(float).eps
 MAX_SWITCHES_AT_ONE_TIME = 8
 ZENO_WINDOW = 1e-9
 ZONE_STEPS = 20  # least number of steps across the Stribeck zone (docstring)
@@ -290,10 +292,13 @@ class Switches:
             for k in contacts:
                 if self.items[k]["closed"]:
                     self._test_contact(k, t, q, v)
+        # a relative rate of round-off size of the bodies' velocities is no motion (a block
+        # carried at 15 m/s shows 5e-27 m/s on its slide, which would start it slipping)
+        still = START_RATE_ROUNDOFF * max(1.0, float(np.abs(v).max(initial=0.0)))
         for it in self.items:
             if it["type"] == "friction":
                 _, rate = self._relative(it, t, q, v)
-                it["params"][STATE] = np.sign(rate) if rate != 0.0 else 0.0
+                it["params"][STATE] = np.sign(rate) if abs(rate) > still else 0.0
         for k, it in enumerate(self.items):
             if it["type"] == "contact":
                 self.log.append((t, it["name"], CLOSED if it["closed"] else OPEN, 0))

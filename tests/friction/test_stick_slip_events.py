@@ -118,6 +118,15 @@ def test_a_joint_moving_at_the_start_is_logged_as_slipping():
     np.testing.assert_allclose(res.q[:, 0], position(res.t), rtol=0, atol=1e-5)
 
 
+@pytest.mark.parametrize("law", ["coulomb_stiction", "microslip"])
+def test_a_start_rate_of_round_off_size_sticks(law):
+    """A rate of round-off size at t = 0 (a block carried at 15 m/s shows 5e-27 m/s on its
+    slide) is no motion: the joint starts sticking, not slipping in its sign's direction."""
+    kw = {"max_stiction_deformation": 1e-4, "v_stribeck": 1e-3} if law == "microslip" else {}
+    res = fmbs.simulate(pushed_slider(law, amplitude=0.0, v0=1e-20, **kw), 0.05, dt_out=0.01)
+    assert res.info["switches"][0]["state"] == "stick"
+
+
 def stribeck_stop(v0, v_s, mu_s=0.5, mu_d=0.3, c=0.5):
     """Stop time and distance of the slider thrown at v0 with no push under the Stribeck law
     μ(v) = μ_d + (μ_s − μ_d) exp(−(v/v_s)²): with v as the variable, t = ∫ dv / a(v) and
