@@ -134,7 +134,7 @@ def _positive(name, value):
     return float(value)
 
 
-def _grid(keys, h):
+def split_grid(keys, h):
     """Sorted key coordinates with every interval split into equal parts no longer than h."""
     keys = np.unique(np.round(np.asarray(keys, float), 12))
     out = [keys[:1]]
@@ -144,7 +144,7 @@ def _grid(keys, h):
     return np.concatenate(out)
 
 
-class _Mesher:
+class PlateMesher:
     """Axis-aligned rectangular plates on a shared grid; nodes keyed by grid indices."""
 
     def __init__(self, gx, gy, gz):
@@ -217,10 +217,10 @@ def frame_fe(length=LENGTH, width=WIDTH, *, mesh_size=MESH_SIZE, thicknesses=Non
                          f"end beams (x ≥ {xei} m), or `length` = {length} m is too short.")
     zt, zb = height / 2, -height / 2
     yc = (yo + yi) / 2
-    gx = _grid([-xe, -xei, -xa, -xt1, -xt0, 0.0, xt0, xt1, xa, xei, xe], mesh_size)
-    gy = _grid([-yo, -yc, -yi, 0.0, yi, yc, yo], mesh_size)
-    gz = _grid([zb, 0.0, zt], mesh_size)
-    m = _Mesher(gx, gy, gz)
+    gx = split_grid([-xe, -xei, -xa, -xt1, -xt0, 0.0, xt0, xt1, xa, xei, xe], mesh_size)
+    gy = split_grid([-yo, -yc, -yi, 0.0, yi, yc, yo], mesh_size)
+    gz = split_grid([zb, 0.0, zt], mesh_size)
+    m = PlateMesher(gx, gy, gz)
     X, Y, Z = 0, 1, 2
     for s in (1, -1):
         ys = sorted((s * yi, s * yo))
@@ -271,14 +271,16 @@ def frame_fe(length=LENGTH, width=WIDTH, *, mesh_size=MESH_SIZE, thicknesses=Non
     model.add_rbe2(NODE_IDS["traction"], trac, name="traction")
     model.add_rbe2(NODE_IDS["motor_1"], near(xt1, 0, 0, X, r, r), name="motor_1")
     model.add_rbe2(NODE_IDS["motor_2"], near(-xt1, 0, 0, X, r, r), name="motor_2")
-    area = _areas(xyz, np.array(m.quads))
+    area = quad_areas(xyz, np.array(m.quads))
     mass = float(STEEL.rho * np.sum(area * np.array(m.thick)))
     params = dict(length=length, width=width, mesh_size=mesh_size, thicknesses=t,
                   height=height, b_side=b_side, wheelbase=wheelbase, patch=patch)
     return BogieFrame(model, dict(NODE_IDS), mass, params)
 
 
-def _areas(xyz, quads):
+def quad_areas(xyz, quads):
+    """Areas [m²] of the quads (1-based node rows of ``xyz``): half the cross product of
+    the diagonals (exact for plane quads)."""
     p = xyz[quads - 1]
     return 0.5 * np.linalg.norm(np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1]), axis=1)
 

@@ -57,7 +57,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fmbs import fe
-from models.bogie_frame import _areas, _grid, _Mesher
+from models.bogie_frame import PlateMesher, quad_areas, split_grid
 
 SAPH440 = fe.IsotropicMaterial(E=210e9, nu=0.3, rho=7850.0)  # the chapter, §4.2.1
 R_M = 440e6            # [Pa] tensile strength of SAPH440 (the chapter, §4.2.1)
@@ -147,10 +147,10 @@ def frame_fe(*, mesh_size=MESH_SIZE, patch=PATCH, **section):
     xe = LENGTH / 2
     cx = [(x - B_CROSS / 2, x + B_CROSS / 2) for x in CROSS_X]
     keys_x = [-xe, xe] + [v for c in cx for v in c] + [x for x, _, _ in INTERFACE.values()]
-    gx = _grid([v for v in keys_x if -xe <= v <= xe], h)
-    gy = _grid([-yo, -Y_RAIL, -yi, 0.0, yi, Y_RAIL, yo], h)
-    gz = _grid([zb, -zc, 0.0, zc, zt], h)
-    m = _Mesher(gx, gy, gz)
+    gx = split_grid([v for v in keys_x if -xe <= v <= xe], h)
+    gy = split_grid([-yo, -Y_RAIL, -yi, 0.0, yi, Y_RAIL, yo], h)
+    gz = split_grid([zb, -zc, 0.0, zc, zt], h)
+    m = PlateMesher(gx, gy, gz)
     X, Y, Z = 0, 1, 2
     tr, tc = p["t_rail"], p["t_cross"]
     for s in (1, -1):
@@ -201,7 +201,7 @@ def frame_fe(*, mesh_size=MESH_SIZE, patch=PATCH, **section):
     model.add_shells(np.array(m.quads), np.array(m.thick), steel)
     for k in names:
         model.add_rbe2(NODE_IDS[k], patches[k], name=k)
-    mass = float(steel.rho * np.sum(_areas(xyz, np.array(m.quads)) * np.array(m.thick)))
+    mass = float(steel.rho * np.sum(quad_areas(xyz, np.array(m.quads)) * np.array(m.thick)))
     return LadderFrame(model, dict(NODE_IDS), pts, mass, dict(p, mesh_size=h, patch=patch))
 
 
