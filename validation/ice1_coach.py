@@ -48,8 +48,10 @@ import numpy as np
 import fatigue
 import fmbs
 from models import ice1_coach
+from wheelrail import contact_validity
 
 OUT = Path("out/validation/ice1_coach")
+WHEELSETS = ("11", "12", "21", "22")
 STABILITY_CACHE = Path("out/validation/ice1_stability/result.json")
 DT_OUT = 0.005        # [s] output interval (200 Hz: the primary-spring loads reach ~30 Hz)
 TOLERANCES = {k: ice1_coach.SIMULATION[k] for k in ("rtol", "atol", "atol_v", "keep_jacobian")}
@@ -163,7 +165,11 @@ def run_case(adaptation, k, *, short=False, track="flexible", rerun=False, out=O
     system = ice1_coach.build_model(adaptation, scenario_number=k, track=track,
                                     short=short).finalize()
     tmp = path.with_suffix(".part.h5")
-    fmbs.simulate(system, sc.t_end, formulation="ggl", dt_out=DT_OUT, out=tmp, **TOLERANCES)
+    # the run ends where a wheel leaves the validity of the table contact (a finished run
+    # that stays within it is the same with or without the events, so they are not in the key)
+    events = [contact_validity.validity_event(system, f"contact_{w}") for w in WHEELSETS]
+    fmbs.simulate(system, sc.t_end, formulation="ggl", dt_out=DT_OUT, out=tmp, events=events,
+                  **TOLERANCES)
     os.replace(tmp, path)
     key_file.write_text(key + "\n")
     return path
@@ -312,14 +318,29 @@ def en13913(runs, shares, speeds, *, elements=("primary", "arm_bushing"),
 Y_TABLE = 0.012
 
 
+def ended_early(res, t_end):
+    """None for a run that reached ``t_end`` [s], else where and why it ended: the wheelset
+    whose contact left the validity of the table contact (wheelrail/contact_validity.py, the
+    terminal events of :func:`run_case`, in WHEELSETS order)."""
+    if res.t[-1] >= t_end - 1e-9:
+        return None
+    fired = [w for w, times in zip(WHEELSETS, res.info.get("events") or []) if len(times)]
+    return {"t_s": float(res.t[-1]), "t_end_s": float(t_end),
+            "wheelset": fired[0] if fired else None,
+            "reason": (f"wheelset {fired[0]}'s contact point moved more than "
+                       f"{1e3 * contact_validity.OFFSET_LIMIT:g} mm along its profiles from the "
+                       "contact table's place (wheelrail/contact_validity.py)") if fired else
+                      res.info.get("message", "")}
+
+
 def run_check(res, t_skip=T_SKIP):
     """Whether a run stayed on the track: the largest |lateral displacement| [mm] of the four
     wheelsets and the share of samples with a wheel load of zero (lifted wheel)."""
     keep = _window(res, t_skip)
     y = max(float(np.abs(res.channel(f"force/contact_{w}/lateral_displacement")[keep]).max())
-            for w in ("11", "12", "21", "22"))
+            for w in WHEELSETS)
     lift = max(float(np.mean(np.any(res.channel(f"force/contact_{w}/wheel_load")[keep] <= 0.0,
-                                    axis=-1))) for w in ("11", "12", "21", "22"))
+                                    axis=-1))) for w in WHEELSETS)
     return {"max_lateral_displacement_mm": 1e3 * y, "wheel_lift_fraction": lift,
             "on_track": bool(y <= Y_TABLE and lift == 0.0)}
 
@@ -411,6 +432,11 @@ def run(*, short=False, rerun=False, track="flexible", out=OUT, plots=True, avai
             runs[a][k] = fmbs.Results.load(run_case(a, k, short=short, track=track,
                                                     rerun=rerun, out=out))
     scen = {k: ice1_coach.scenario(k, short=short) for k in SCENARIOS}
+    ended = {f"{a}_s{k}": ended_early(runs[a][k], scen[k].t_end) for a in runs
+             for k in sorted(runs[a]) if ended_early(runs[a][k], scen[k].t_end)}
+    for case in ended:
+        a, k = case.rsplit("_s", 1)
+        del runs[a][int(k)]  # a part of a scenario is no scenario: left out of the tables
     test = test_ratio()
     crit, note = critical_speeds()
     el = runs["elastomers"]
@@ -426,7 +452,7 @@ def run(*, short=False, rerun=False, track="flexible", out=OUT, plots=True, avai
          **crit, "critical_speed_note": note,
          "rtf": {a: run_speed(runs[a][3]) for a in ice1_coach.ADAPTATIONS if 3 in runs[a]},
          "track": track, "short": short, "t_skip_s": T_SKIP,
-         "cases": {a: sorted(runs[a]) for a in runs},
+         "cases": {a: sorted(runs[a]) for a in runs}, "ended_early": ended,
          "run_checks": {f"{a}_s{k}": run_check(res) for a in runs
                         for k, res in sorted(runs[a].items())},
          "differences": list(DIFFERENCES)}
@@ -443,6 +469,9 @@ def _print(r):
             print(f"WARNING {case}: off the track (max |y| {c['max_lateral_displacement_mm']:.1f}"
                   f" mm, wheel lifted in {100 * c['wheel_lift_fraction']:.1f} % of the samples)"
                   ": its loads are not comparable with the paper's")
+    for case, e in r["ended_early"].items():
+        print(f"ENDED {case} at {e['t_s']:.3f} of {e['t_end_s']:.1f} s: {e['reason']}; left "
+              "out of the tables")
     for table, sc in r["tables"].items():
         element, bogie, _ = TABLES[table]
         print(f"\nTable {table}: {element}, {'front' if bogie == 1 else 'rear'} bogie — "

@@ -195,3 +195,18 @@ def test_a_cached_run_is_keyed_by_the_model_and_settings(monkeypatch):
     assert key != v.case_key("elastomers", 3, track="rigid")
     monkeypatch.setitem(ice1_coach.PARAMETERS, "mu", 0.3)
     assert v.case_key("elastomers", 3) != key
+
+
+def test_a_run_ended_by_the_validity_event_is_named_and_kept_out():
+    """A run that stops before its scenario's end names the wheelset whose terminal event
+    (wheelrail/contact_validity.py) fired, in WHEELSETS order; a full run is not flagged."""
+    t = T[:1000]
+    n = t.size
+    full = fmbs.results.Results.from_arrays(T, np.zeros((T.size, 1)), np.zeros((T.size, 1)),
+                                            None, {}, {"events": [[], [], [], []]})
+    assert val.ended_early(full, 4.0) is None
+    cut = fmbs.results.Results.from_arrays(t, np.zeros((n, 1)), np.zeros((n, 1)), None, {},
+                                           {"events": [[], [0.999], [], []]})
+    e = val.ended_early(cut, 4.0)
+    assert e["wheelset"] == "12" and e["t_s"] == pytest.approx(0.999) and e["t_end_s"] == 4.0
+    assert "3 mm" in e["reason"]

@@ -1,0 +1,107 @@
+"""Where the contact table's first-order geometry holds: the tangential offset of each wheel's
+contact point from its tabulated place, and an event that ends a run beyond it.
+
+The elastic contact (wheelrail/contact.py) takes each wheel's contact point, angle δ and
+penetration from the contact table at the wheelset's lateral displacement y, the penetration
+as the first-order distance from the two-point contact pose (z0(y), φ0(y)). A deviation
+(Δz, Δφ) = (z − z0 − z_rail, φ − φ0) from that pose moves the wheel's material point at the
+contact, ρ = (0, e, −r), by δρ = (0, r Δφ, Δz + e Δφ) (a roll Δφ moves ρ by Δφ e_x × ρ). Its
+part along the normal n = (0, −s sin δ, cos δ) is the penetration; its part along the common
+tangent of the profiles, t = (0, cos δ, s sin δ),
+
+    d_t = r Δφ cos δ + s (Δz + e Δφ) sin δ        (s = +1 left wheel, −1 right),
+
+slides the contact point along the profiles, which the first-order distance ignores: there the
+profiles' curvature and other parts of the profiles (the tread under a flange contact) decide
+the contact. Measured against the exact contact search of wheelrail/geometry.py on S1002 /
+UIC60 1:40 (1 333 poses at 12 lateral displacements; tests/wheelrail/test_contact_validity.py
+pins the ends), the first-order penetration is off by at most 1 µm while |d_t| < 0.1 mm, at
+most 0.4 mm (median 1 µm) while |d_t| < 1 mm, up to 3.6 mm (median 48 µm) at 2–5 mm and by
+3.4 mm in the median beyond 10 mm. At the flange (δ ≈ 65–72°) the two wheels' first-order
+distances nearly lose their dependence on one combination of Δz and Δφ (a rotation about the
+point where the two contact normals cross): a roll of 10 mrad there raises the model's
+penetration by 0.5 mm where the exact search finds the wheel 10 mm deep in its rail, so the
+model lets the wheelset sink into the rail against almost no force. The ICE-1 coach did, in
+the 300 m curve of scenario 1 (validation/ice1_coach.py, docs/ice1_coach.md): |d_t| stayed
+below 1.3 mm for 3.26 s, then grew to 33 mm in 35 ms and the run broke down.
+"""
+
+import numpy as np
+
+import fmbs
+from fmbs.forces.bushing import relative_frame_coordinates
+
+from .contact import (
+    N_WHEEL,
+    _element,
+    _input_offsets,
+    _look,
+    _rail_offsets,
+    _section,
+    wheelset_velocities,
+)
+
+#: |d_t| [m] beyond which `validity_event` ends a run. The coach's finished runs of
+#: validation/ice1_coach.py (ERRI irregularities, curves down to 1500 m) reach 2.3 mm (the
+#: rails' cross-level tilts the wheelset against the table's pose); a wheel lifted by h on
+#: the other's contact has |d_t| ≈ 0.36 h (r / 2b + sin δ), so 3 mm is a lift of about 8 mm.
+OFFSET_LIMIT = 3e-3
+
+
+def tangential_offsets(params, t, x, xd=None):
+    """Tangential offsets d_t [m] (left, right) of the wheels' contact points from their
+    tabulated places (module docstring) for the element parameters ``params`` at time t [s]
+    and the relative coordinates x (6) of the wheelset marker in the track marker; NaN for a
+    wheel the element does not have. The rails' offsets come from the element's irregularity
+    profile; an element with its rails as inputs (`contact.with_inputs`) is taken on
+    unshifted rails."""
+    p = np.ascontiguousarray(params, dtype=float)
+    xd = np.zeros(9) if xd is None else np.asarray(xd, float)
+    x = np.asarray(x, float)
+    rigid = p[15] == 1.0
+    _, _, s_track = wheelset_velocities(p, t, x, xd)
+    rail = np.zeros(8)
+    _rail_offsets(p, s_track, rail)
+    if p[20] > 0 and int(p[20]) + 12 <= p.size:
+        _input_offsets(p, 1.0, rail)
+    sec = _section(p, s_track)
+    y_mean = x[1] - 0.5 * (rail[2] + rail[3])
+    z0 = _look(p, y_mean, 2 * N_WHEEL, sec, rigid)
+    phi0 = _look(p, y_mean, 2 * N_WHEEL + 1, sec, rigid)
+    only = int(p[12])
+    out = np.full(2, np.nan)
+    for side in range(2):
+        if only != 0 and side != only - 1:
+            continue
+        s = 1.0 if side == 0 else -1.0
+        yr = x[1] - rail[2 + side]
+        o = side * N_WHEEL
+        r = _look(p, yr, o, sec, rigid)
+        delta = _look(p, yr, o + 1, sec, rigid)
+        e = _look(p, yr, o + 2, sec, rigid)
+        dz = x[2] - z0 - rail[side]
+        dphi = x[3] - phi0
+        out[side] = r * dphi * np.cos(delta) + s * (dz + e * dphi) * np.sin(delta)
+    return out
+
+
+def validity_event(system, element, limit=OFFSET_LIMIT):
+    """A terminal ``fmbs.Event`` for ``simulate(..., events=[...])`` that ends the run when a
+    wheel of the contact element ``element`` has its contact point more than ``limit`` [m]
+    from its tabulated place along the profiles
+    (`tangential_offsets`): beyond it the contact table's penetration no longer describes the
+    wheel on its rail. The event value is ``limit`` minus the largest such |d_t| [m]."""
+    if not (np.isfinite(limit) and limit > 0):
+        raise ValueError(f"`limit` must be a positive length [m], got {limit!r}.")
+    _, _, p, mi, mj = _element(system, element)
+    p = np.ascontiguousarray(p, dtype=float)
+    x = np.zeros(6)
+    xd = np.zeros(9)
+
+    def margin(t, q, v, lam):
+        system._kinematics(q, v)
+        relative_frame_coordinates(mi, mj, system._mP, system._mA, system._mV, system._mW, x, xd)
+        d = tangential_offsets(p, t, x, xd)
+        return limit - float(np.nanmax(np.abs(d)))
+
+    return fmbs.Event(margin, terminal=True, direction=-1)
