@@ -43,20 +43,16 @@ Measured (S1002/UIC60 1:40, linearized at y = 0; figures in result.json):
   1.04e8 in adaptation 1) needs the yaw damping of the bogie, as adaptation 1 does less.
 - Adaptation 2, half-sine: the 15 mm, 20 m deviation at 100 m/s moves the rails 15 mm
   sideways in 50 ms (14.8 m/s²); both readings hit the flange (normal forces of 1.5–3.5 MN
-  in the elastic contact). Fig. 19 as printed then settles on a 6–7 mm, 2.2 mrad limit
-  cycle on the flange (σ = +0.86/s at 360 km/h, +0.37/s at 392 km/h). The default, with its
-  lightly damped wheelset guidance, is thrown across: 22 mm off the centre line 0.1 s after
-  the deviation, past the flange's steepest point (70° at 6.4 mm; 39° at 12 mm, the end of
-  the contact table, FLANGE_CLIMB), and derails (120 mm at 0.45 s) at 360 km/h; at
-  288 km/h it flanges repeatedly (12.1 mm, 20 mrad, wheel lift); at 270, 252 and 216 km/h
-  it recovers (30 m after the deviation: 0.8, 0.9 and 0.6 mm, 0.6, 0.6 and 0.5 mrad,
-  decaying). So in this model the paper's test is decided by the flange impact after the
-  deviation, not by the decay of hunting: the default's limit lies between 270 and 288
-  km/h, well below its
-  linear 427 km/h (the bisection to NONLINEAR_TOL is pending: ~10 runs of 3–9 min on the
-  shared machine). The paper's UM model passes 100 m/s "not enough to
-  disturb the system from its balanced state": its contact (flange, contact damping) or
-  its wheelset guidance keeps the leading wheelset off the flange tip.
+  in the elastic contact). The runs now end where a wheel's contact point moves more than
+  3 mm along its profiles from the contact table's place (wheelrail/contact_validity.py:
+  the table's first-order penetration lets the wheelset sink into the rail at the flange),
+  and that happens during the deviation at 216, 270 and 288 km/h (0.13–0.16 s, the leading
+  wheelset); at 144 km/h the run stays valid. The earlier verdicts (recovers at 270 km/h,
+  flanges repeatedly at 288, derails at 360) came from past that limit, so this model gives
+  no nonlinear critical speed for the paper's test: `nonlinear_critical` returns None with
+  the speed and time where the contact left its validity. The paper's UM model passes
+  100 m/s "not enough to disturb the system from its balanced state": its contact (flange,
+  contact damping) or its wheelset guidance keeps the leading wheelset off the flange tip.
 - Conicity: the linearization at y = 0 sees the local slope of the table, λ0 = 0.111
   (S1002 on UIC60 1:40 has two-point contact within ±0.2 mm of the centre); the 15 mm
   deviation drives the wheelsets to amplitudes where the harmonic conicity is 0.37 (1 mm),
@@ -91,7 +87,7 @@ from fmbs.linear.modes import modes
 from fmbs.linear.stability import root_locus
 from fmbs.linear.statespace import StateSpace
 from models import ice1_coach
-from wheelrail import conicity
+from wheelrail import conicity, contact_validity
 from wheelrail.stability import (
     ANGLE_OF_ATTACK,
     OUTPUT_STEP,
@@ -132,8 +128,9 @@ SIMULATION = dict(formulation="ggl", rtol=1e-5, atol=1e-7, atol_v=1e-5, keep_jac
 #: S1002 on UIC60 1:40 is down to 39° from its 70° at 6.4 mm; such a run counts as unstable
 FLANGE_CLIMB = 0.012
 #: first bracket [km/h] of the nonlinear bisection per case, from earlier half-sine runs of the
-#: same reading (the default elastomers: recovers at 270, flanges repeatedly at 288 km/h); each
-#: end is run and checked (lowered or raised until it holds), so it sets the cost, not the result
+#: same reading before the contact-validity events (recovered at 270, flanged repeatedly at
+#: 288 km/h); each end is run and checked (lowered or raised until it holds), so it sets the
+#: cost, not the result
 NONLINEAR_BRACKET_KMH = {"elastomers": (270.0, 288.0)}
 #: a root with a damped frequency below this [Hz] is real (not an oscillation)
 MIN_FREQUENCY = 1e-3
@@ -284,14 +281,33 @@ def half_sine(case, V, runs, *, rerun=False, keep_trace=False, distance=RUN_AFTE
     key = f"{case}@{V:.3f}" + ("" if distance == RUN_AFTER else f"/{distance:g}m")
     fp = fingerprint(case)
     if (key in runs and not rerun and runs[key].get("fingerprint") == fp
-            and "flange_climb" in runs[key] and (not keep_trace or "t" in runs[key])):
+            and "contact_valid" in runs[key] and (not keep_trace or "t" in runs[key])):
         return runs[key]
     dev = alignment_deviation(ice1_coach.DEVIATION_START)
     end = _deviation_end(dev)
     t_end = (end + distance) / V
     t0 = time.perf_counter()
     system = _build(case)(V, dev, t_end).finalize()
-    res = fmbs.simulate(system, t_end, dt_out=OUTPUT_STEP / V, **SIMULATION)
+    contacts = [n for f in system.families if f.family == "user" for n in f.names
+                if n.startswith("contact_")]
+    events = [contact_validity.validity_event(system, n) for n in contacts]
+    res = fmbs.simulate(system, t_end, dt_out=OUTPUT_STEP / V, events=events, **SIMULATION)
+    fired = [n for n, times in zip(contacts, res.info.get("events") or []) if len(times)]
+    if fired:   # beyond the table contact: no decay to measure, no verdict
+        out = {"speed_m_s": V, "stable": None, "contact_valid": False, "flange_climb": None,
+               "ended_at_s": float(res.t[-1]), "wheelset_contact": fired[0],
+               "max_lateral_m": None, "rate": None, "channel": None, "frequency_hz": None,
+               "wall_s": time.perf_counter() - t0, "fingerprint": fp}
+        if keep_trace:
+            out["t"] = [float(x) for x in res.t]
+            out["psi"] = {c: [float(x) for x in res.channel(c)] for c in res.names()
+                          if c.endswith(ANGLE_OF_ATTACK)}
+            out["t_deviation_end"] = end / V
+        runs[key] = out
+        _save(runs, OUT / "runs.json")
+        print(f"  {case} at {V:.2f} m/s: {fired[0]} left the validity of the table contact "
+              f"at {res.t[-1]:.3f} s (deviation ends at {end / V:.3f} s)", flush=True)
+        return out
     names = [c for c in res.names() if c.endswith(ANGLE_OF_ATTACK)]
     decays = {c: decay(res.t, res.channel(c), end / V) for c in names}
     worst = max(decays, key=lambda c: decays[c].rate)
@@ -300,7 +316,7 @@ def half_sine(case, V, runs, *, rerun=False, keep_trace=False, distance=RUN_AFTE
                   if c.endswith("/lateral_displacement"))
     climb = lateral > FLANGE_CLIMB
     out = {"speed_m_s": V, "stable": bool(decays[worst].rate < 0 and not climb),
-           "flange_climb": bool(climb), "max_lateral_m": lateral,
+           "flange_climb": bool(climb), "contact_valid": True, "max_lateral_m": lateral,
            "rate": float(decays[worst].rate), "channel": worst,
            "frequency_hz": float(decays[worst].frequency),
            "rates": {c: float(d.rate) for c, d in decays.items()},
@@ -321,9 +337,25 @@ def nonlinear_critical(case, v_low, v_high, runs, rerun=False):
     """The nonlinear critical speed [m/s] of ``case`` from the guesses ``v_low`` (lowered by
     ×0.85 until stable) and ``v_high`` (raised by ×1.15 until unstable) [m/s], bisected to
     NONLINEAR_TOL and interpolated in σ (runs of BISECTION_RUN_AFTER beyond the deviation)."""
-    def at(v):
-        return half_sine(case, v, runs, rerun=rerun, distance=BISECTION_RUN_AFTER)
+    class Beyond(Exception):
+        """A run left the validity of the table contact: no verdict at that speed."""
 
+    def at(v):
+        r = half_sine(case, v, runs, rerun=rerun, distance=BISECTION_RUN_AFTER)
+        if r["stable"] is None:
+            raise Beyond(f"at {3.6 * v:.0f} km/h {r['wheelset_contact']} leaves the validity "
+                         f"of the table contact at {r['ended_at_s']:.3f} s "
+                         "(wheelrail/contact_validity.py)")
+        return r
+
+    try:
+        return _bisect(case, at, v_low, v_high)
+    except Beyond as exc:
+        return {"critical_speed_kmh": None, "note": str(exc)}
+
+
+def _bisect(case, at, v_low, v_high):
+    """`nonlinear_critical`'s search for ``case`` with ``at(v)`` the half-sine run at v [m/s]."""
     lo = at(v_low)
     while not lo["stable"]:
         if lo["speed_m_s"] * 0.85 < GRID[0]:
@@ -420,6 +452,7 @@ def _result(linear, figs, nonlinear):
         "critical_speed_linear_kmh": lin_e["critical_speed_kmh"],
         "half_sine": {k: {"stable": r["stable"], "rate": r["rate"], "channel": r["channel"],
                           "frequency_hz": r["frequency_hz"], "flange_climb": r["flange_climb"],
+                          "contact_valid": r["contact_valid"],
                           "max_lateral_m": r["max_lateral_m"]} for k, r in figs.items()},
         "adaptation_1": a1,
         "adaptation_2": a2,

@@ -129,3 +129,25 @@ def test_bad_adaptation_and_speed_are_refused():
         ice1_coach.stability_build("springs")
     with pytest.raises(ValueError, match="speed"):
         ice1_coach.stability_build("bearings")(-1.0, None, 1.0)
+
+
+def test_a_run_beyond_the_table_contact_gives_no_critical_speed(monkeypatch):
+    """The bisection interpolates σ between the stable and unstable runs (σ = v − 80 m/s here:
+    80 m/s to NONLINEAR_TOL); a run that leaves the validity of the table contact
+    (stable None, wheelrail/contact_validity.py) ends it without a speed and says where."""
+    def fake(limit):
+        def half_sine(case, V, runs, rerun=False, distance=None, keep_trace=False):
+            if V >= limit:
+                return {"speed_m_s": V, "stable": None, "wheelset_contact": "contact_11",
+                        "ended_at_s": 0.13}
+            return {"speed_m_s": V, "stable": V < 80.0, "rate": V - 80.0, "channel": "c",
+                    "frequency_hz": 5.0}
+        return half_sine
+
+    monkeypatch.setattr(ice1_stability, "half_sine", fake(np.inf))
+    r = ice1_stability.nonlinear_critical("elastomers", 70.0, 85.0, {})
+    assert r["critical_speed_kmh"] == pytest.approx(3.6 * 80.0, rel=1e-9)
+    monkeypatch.setattr(ice1_stability, "half_sine", fake(75.0))
+    r = ice1_stability.nonlinear_critical("elastomers", 70.0, 85.0, {})
+    assert r["critical_speed_kmh"] is None
+    assert "contact_11" in r["note"] and "validity" in r["note"]
