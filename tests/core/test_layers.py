@@ -25,8 +25,9 @@ PACKAGES = ("fmbs", "wheelrail", "fatigue")
 LAYER = {
     # 8 entry: the package's public names, the command line
     "fmbs": 8, "fmbs.__main__": 8, "fmbs.cli": 8,
-    # 7 campaign (planned): load-case sweeps on Dask
-    "fmbs.campaign": 7,
+    # 7 campaign: load-case sweeps, serial or on Dask
+    "fmbs.campaign": 7, "fmbs.campaign.cases": 7, "fmbs.campaign.store": 7,
+    "fmbs.campaign.execute": 7, "fmbs.campaign.runners": 7, "fmbs.campaign.aggregate": 7,
     # 6 analysis (planned): stress recovery, linearization
     "fmbs.stress": 6, "fmbs.linear": 6, "fmbs.linear.linearize": 6,
     "fmbs.linear.statespace": 6, "fmbs.linear.steady": 6, "fmbs.linear.describing": 6,
@@ -72,7 +73,7 @@ LAYER = {
     "fmbs.model_script": 0,
 }
 #: layers of the plan whose modules are not written yet
-PLANNED = {"fmbs.campaign"}
+PLANNED = {"fmbs.campaign.aggregate"}
 #: known cycles, each to be broken and then removed here (none)
 KNOWN_CYCLES = []
 LAYER_NAMES = {8: "entry", 7: "campaign", 6: "analysis", 5: "run", 4: "on a System",
