@@ -6,6 +6,9 @@
     fmbs plot results.h5 channel[:component] ... [--together] [-o plot.png]
     fmbs export results.h5 --csv [--by-group] [-o PATH] [--channels channel[:component] ...]
     fmbs durability config.toml
+    fmbs campaign run study.toml [--scheduler serial|local|ADDRESS] [--workers N] [--retries N]
+                                 [--retry-failed] [--no-progress]
+    fmbs campaign report study.toml
     fmbs --version
 
 A model script defines ``build_model() -> fmbs.Model`` (given ``t_end`` [s] if it takes
@@ -292,7 +295,22 @@ def parser():
                    "--by-group, folder (default: beside the results)")
     d = sub.add_parser("durability", help="damage and life from a durability config (TOML)")
     d.add_argument("config", help="durability config, see fmbs.stress.durability")
-    for s in (r, c, g, e, d):
+    k = sub.add_parser("campaign", help="load-case campaigns (docs/campaign.md)")
+    ksub = k.add_subparsers(dest="campaign_command", required=True)
+    kr = ksub.add_parser("run", help="run the cases of a campaign that are not finished")
+    kr.add_argument("study", help="campaign definition (TOML), see fmbs.campaign.cases")
+    kr.add_argument("--scheduler", default="local",
+                    help="'local' (default: a LocalCluster of --workers processes), 'serial' "
+                    "or the address of a running dask scheduler (tcp://host:8786)")
+    kr.add_argument("--workers", type=int, default=2, help="LocalCluster workers (default 2)")
+    kr.add_argument("--retries", type=int, default=2,
+                    help="restarts of a case whose worker died (default 2)")
+    kr.add_argument("--retry-failed", action="store_true",
+                    help="run again the cases recorded failed")
+    kr.add_argument("--no-progress", action="store_true", help="no progress bar")
+    kp = ksub.add_parser("report", help="tables, operational mix and plots of a campaign")
+    kp.add_argument("study", help="campaign definition (TOML)")
+    for s in (r, c, g, e, d, kr, kp):
         s.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     return p
 
@@ -314,8 +332,40 @@ def durability(args):
     return 0
 
 
+def campaign(args):
+    """``fmbs campaign run|report study.toml`` (fmbs.campaign; docs/campaign.md): exit code 0
+    when every case finished, 1 if one failed or was lost, 130 if interrupted."""
+    from .campaign import load_campaign, run_campaign
+
+    try:
+        study = load_campaign(args.study)
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    if args.campaign_command == "report":
+        from .campaign.aggregate import write_report
+
+        try:
+            paths = write_report(study)
+        except ValueError as exc:
+            raise CliError(str(exc)) from None
+        print(f"campaign '{study.name}': report in {', '.join(str(p) for p in paths)}")
+        return 0
+    try:
+        summary = run_campaign(study, scheduler=args.scheduler, workers=args.workers,
+                               retries=args.retries, retry_failed=args.retry_failed,
+                               progress=not args.no_progress)
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    print(f"campaign '{study.name}': {summary.line()}; results in {study.folder}")
+    for name, why in summary.failures.items():
+        print(f"  failed: {name}: {why}")
+    if summary.interrupted:
+        return EXIT_INTERRUPTED
+    return EXIT_FAILED if summary.failed or summary.lost else 0
+
+
 COMMANDS = {"run": run, "channels": channels, "plot": plot, "export": export,
-            "durability": durability}
+            "durability": durability, "campaign": campaign}
 
 
 def main(argv=None):

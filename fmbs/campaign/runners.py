@@ -132,23 +132,23 @@ def _serial(todo, campaign, progress):
 
 
 def _client(scheduler, workers, retries):
-    """(client, cluster this run started or None, description)."""
+    """(client, whether this run made it, the cluster this run started or None, description)."""
     import dask
     import distributed
 
     if isinstance(scheduler, distributed.Client):
-        return scheduler, None, f"client {scheduler.scheduler.address}"
+        return scheduler, False, None, f"client of {scheduler.scheduler.address}"
     if isinstance(scheduler, str) and scheduler != "local":
-        return distributed.Client(scheduler), None, f"scheduler {scheduler}"
+        return distributed.Client(scheduler), True, None, f"scheduler {scheduler}"
     if scheduler == "local":
         with dask.config.set({"distributed.scheduler.allowed-failures": retries}):
             cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
                                                processes=True, dashboard_address=":0")
-        return (distributed.Client(cluster), cluster,
+        return (distributed.Client(cluster), True, cluster,
                 f"LocalCluster of {workers} processes")
     if hasattr(scheduler, "scheduler_address"):  # a cluster object (dask-jobqueue, ...)
         scheduler.scale(workers)
-        return distributed.Client(scheduler), None, type(scheduler).__name__
+        return distributed.Client(scheduler), True, None, type(scheduler).__name__
     raise ValueError(f"run_campaign: `scheduler` must be 'serial', 'local', a scheduler "
                      f"address, a distributed.Client or a cluster, got {scheduler!r}.")
 
@@ -156,7 +156,7 @@ def _client(scheduler, workers, retries):
 def _dask(todo, campaign, store, scheduler, workers, retries, progress, summary):
     import distributed
 
-    client, cluster, summary.scheduler = _client(scheduler, workers, retries)
+    client, own, cluster, summary.scheduler = _client(scheduler, workers, retries)
     summary.dashboard = getattr(client, "dashboard_link", None)
     if progress and summary.dashboard:
         print(f"fmbs campaign: dashboard {summary.dashboard}")
@@ -181,6 +181,7 @@ def _dask(todo, campaign, store, scheduler, workers, retries, progress, summary)
             f.cancel()
         raise
     finally:
-        client.close()
+        if own:
+            client.close()
         if cluster is not None:
             cluster.close()

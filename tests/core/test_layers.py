@@ -73,7 +73,7 @@ LAYER = {
     "fmbs.model_script": 0,
 }
 #: layers of the plan whose modules are not written yet
-PLANNED = {"fmbs.campaign.aggregate"}
+PLANNED = set()
 #: known cycles, each to be broken and then removed here (none)
 KNOWN_CYCLES = []
 LAYER_NAMES = {8: "entry", 7: "campaign", 6: "analysis", 5: "run", 4: "on a System",

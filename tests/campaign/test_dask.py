@@ -1,0 +1,43 @@
+"""Campaigns on dask.distributed: the faults validation's quick variant (2-worker
+LocalCluster: a raising case, a worker killed mid-case, the campaign killed and resumed; its
+arrays against the serial run's, bit for bit), and the dask-jobqueue example of
+docs/campaign.md built without submitting a job."""
+
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_faults_quick():
+    pytest.importorskip("distributed")
+    from validation.campaign_faults import QUICK, run
+
+    out = run(quick=True)
+    assert out["cases"] == len(QUICK["lengths"]) + 2
+    assert out["failed_recorded"] == 1 and out["failed_exception"] == "ValueError"
+    assert out["lost"] == 0 and out["finished"] == out["cases"] - 1
+    assert out["worker_killed"] and out["killed_case_finished"]
+    assert out["killed_case_attempts"] >= 2 and out["retried"] >= 1
+    assert out["interrupted_after"] is not None  # the driver was killed mid-campaign
+    assert out["resume_identical"] is True
+
+
+def test_jobqueue_example_builds_its_job_script():
+    """The SLURMCluster block of docs/campaign.md, as written, gives a job script (no job is
+    submitted: the cluster is never scaled)."""
+    pytest.importorskip("dask_jobqueue")
+    text = (ROOT / "docs" / "campaign.md").read_text()
+    block = re.search(r"<!-- jobqueue example -->\s*```python\n(.*?)```", text, re.S)
+    assert block, "docs/campaign.md lost its jobqueue example block"
+    namespace = {}
+    exec(block.group(1), namespace)
+    cluster = namespace["cluster"]
+    try:
+        script = cluster.job_script()
+        assert "#SBATCH" in script and "--cpus-per-task=1" in script
+        assert "OPENBLAS_NUM_THREADS=1" in script and "distributed.cli.dask_worker" in script
+    finally:
+        cluster.close()
