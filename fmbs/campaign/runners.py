@@ -16,7 +16,8 @@
 
 Finished cases (cases.py key and seed, store.py) are skipped; failed ones too unless
 ``retry_failed``. A case that raises is recorded by the worker (execute.py) and never retried
-within a run. The Summary counts the cases finished, failed, retried (started more than once),
+within a run. The Summary counts the cases finished, failed, retried (started more than once
+in this run),
 skipped (finished before this run) and lost (neither finished nor failed at the end of a run
 that was not interrupted: always 0 unless a scheduler drops a task).
 """
@@ -79,6 +80,7 @@ def run_campaign(campaign, *, scheduler="local", workers=2, retries=DEFAULT_RETR
     todo = [c for c in campaign.cases
             if status[c.key] == PENDING or (retry_failed and status[c.key] == FAILED)]
     summary = Summary(len(campaign.cases), skipped=sum(s == FINISHED for s in status.values()))
+    started = {c.key: store.attempts(c.key) for c in todo}
     if scheduler == "local":
         try:
             import distributed  # noqa: F401
@@ -97,11 +99,13 @@ def run_campaign(campaign, *, scheduler="local", workers=2, retries=DEFAULT_RETR
     except KeyboardInterrupt:
         summary.interrupted = True
     summary.wall_s = time.perf_counter() - start
-    _count(campaign, store, summary, {c.key for c in todo})
+    _count(campaign, store, summary, started)
     return summary
 
 
-def _count(campaign, store, summary, ran):
+def _count(campaign, store, summary, started):
+    """The counts of the Summary; ``started`` {key: starts before this run} of the cases
+    this run was to run (retried: started more than once in this run)."""
     for c in campaign.cases:
         s = store.status(c)
         if s == FINISHED:
@@ -114,7 +118,7 @@ def _count(campaign, store, summary, ran):
             summary.pending += 1
         else:
             summary.lost += 1
-        if c.key in ran and store.attempts(c.key) > 1:
+        if c.key in started and store.attempts(c.key) - started[c.key] > 1:
             summary.retried += 1
 
 

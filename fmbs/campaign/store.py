@@ -7,8 +7,8 @@ root attributes ``campaign_key``, ``campaign_case`` (the case's canonical JSON, 
 ``campaign_seed`` tie it to the case: a file whose key or seed differ from the case's is stale
 and is run again. ``<folder>/<key>.failed.json`` records a case that raised: the exception's
 type, message and traceback, the worker's pid and host. ``<folder>/.attempts/<key>`` gets one
-line per start of the case (pid), so a case restarted after its worker died is counted as
-retried.
+line per start of the case (pid), over every run of the campaign, so a case restarted after
+its worker died, or after the campaign was killed, is counted as retried.
 """
 
 from __future__ import annotations
@@ -46,14 +46,10 @@ class CaseStore:
         return self.folder / ".attempts" / key
 
     def prepare(self):
-        """Create the folder; remove the temporary files of cases killed mid-write and the
-        attempt counts of an earlier run."""
+        """Create the folder; remove the temporary files of cases killed mid-write."""
         self.folder.mkdir(parents=True, exist_ok=True)
         for tmp in self.folder.glob(".*.tmp"):
             tmp.unlink(missing_ok=True)
-        (self.folder / ".attempts").mkdir(exist_ok=True)
-        for a in (self.folder / ".attempts").iterdir():
-            a.unlink(missing_ok=True)
 
     def status(self, case) -> str:
         """FINISHED (a complete result of this key and seed), FAILED (a failure record of
