@@ -57,6 +57,8 @@ ANALYSES = ("simulate", "covariance", "durability")
 #: options of a "simulate" case (fmbs.simulate's; t_end required)
 SIMULATION_KEYS = ("t_end", "formulation", "rtol", "atol", "atol_v", "dt_out", "statics",
                    "keep_jacobian", "linear_solver")
+#: options of a "covariance" case (fmbs.linear.covariance's: derivative order, route)
+COVARIANCE_KEYS = ("order", "method")
 CASE_KEYS = ("name", "script", "analysis", "params", "simulation", "config")
 TOP_KEYS = ("name", "seed", "output", "base", "grid", "case", "damage", "mix")
 DAMAGE_KEYS = ("channel", "sn", "speed_kmh", "speed_param")
@@ -277,8 +279,14 @@ def _case(d, base, root, where, hashes, signatures):
             if options.get("linear_solver", "dense") not in LINEAR_SOLVERS:
                 raise ValueError(f"{where}: `simulation.linear_solver` must be one of "
                                  f"{LINEAR_SOLVERS}.")
-        elif options:
-            raise ValueError(f"{where}: a covariance case takes no `simulation` options.")
+        else:
+            _unknown(options, COVARIANCE_KEYS, f"{where}: `simulation`")
+            if options.get("order", 2) not in (0, 1, 2):
+                raise ValueError(f"{where}: `simulation.order` must be 0, 1 or 2, got "
+                                 f"{options['order']!r}.")
+            if options.get("method", "lyapunov") not in ("lyapunov", "frequency"):
+                raise ValueError(f"{where}: `simulation.method` must be \"lyapunov\" or "
+                                 f"\"frequency\", got {options['method']!r}.")
         if script not in signatures:
             signatures[script] = _signatures(script)
         _check_params(signatures[script], ENTRY[analysis], merged["params"], script, where)

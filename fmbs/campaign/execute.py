@@ -8,7 +8,8 @@ Analyses (the script loaded as ``fmbs run`` loads it, fmbs.model_script):
   Results (fmbs/results.py layout) with, per channel component, its peak |x| and RMS in
   ``campaign/figures``;
 - ``"covariance"``: ``linear_condition(**params)`` → (LinearSystem, Excitation) →
-  fmbs.linear.covariance (Lyapunov route, order 2); the file holds ``covariance/P`` (3, n, n),
+  fmbs.linear.covariance (``simulation.method``, default the Lyapunov route, and
+  ``simulation.order``, default 2); the file holds ``covariance/P`` (order + 1, n, n),
   the output names and units, and their RMS as figures;
 - ``"durability"``: fmbs.stress.durability of the case's config without its report; the file
   holds the locations, damage per km and life [km] per location (figures ``damage_per_km``).
@@ -118,7 +119,8 @@ def _covariance(case, store):
 
     module = _module(case)
     lin, ex = _call(module.linear_condition, case)
-    cov = covariance(lin, ex, order=2)
+    cov = covariance(lin, ex, method=case.options.get("method", "lyapunov"),
+                     order=case.options.get("order", 2))
 
     def fill(tmp):
         with h5py.File(tmp, "w") as f:

@@ -99,3 +99,22 @@ def test_runner_arguments(tmp_path):
         run_campaign(c, workers=0)
     with pytest.raises(ValueError, match="`retries`"):
         run_campaign(c, retries=-1)
+
+
+def test_covariance_case_against_the_analytic_variance(tmp_path):
+    """σ² = π S0 / (2 c k) of a white-noise-driven oscillator (sdof_script.py); the Lyapunov
+    route is exact up to round-off: rtol 1e-10."""
+    c = Campaign.from_cases(
+        [{"name": f"c={damping}", "params": {"c": damping}} for damping in (1.0, 4.0)],
+        base={"script": str(Path(__file__).with_name("sdof_script.py")),
+              "analysis": "covariance", "simulation": {"order": 0}}, folder=tmp_path)
+    s = run_campaign(c, scheduler="serial", progress=False)
+    assert s.finished == 2, s.failures
+    store = CaseStore(c.folder)
+    for case in c.cases:
+        with h5py.File(store.result_path(case.key)) as f:
+            rms = f["campaign/figures/rms"][()]
+            P = f["covariance/P"][()]
+        expected = np.pi * 1e-2 / (2.0 * case.params["c"] * 100.0)
+        assert P[0, 0, 0] == pytest.approx(expected, rel=1e-10)
+        assert rms[0] == pytest.approx(np.sqrt(expected), rel=1e-10)
