@@ -7,7 +7,8 @@ compiled (or loaded from the disk cache) before anything is timed: one case runs
 this process, and every worker runs one warm-up simulation before the dask timing starts
 (``Client.run``), so neither timing holds compilation or process start-up. Both campaigns
 write their 64 HDF5 files; the arrays of the two are compared bit for bit. The machine may
-be shared: the load average is reported, and ``--repeat`` gives best-of timings.
+be shared: the load average is reported, the CPU share each process got (CPU seconds over
+wall seconds: 1 on a quiet machine), and ``--repeat`` gives best-of timings.
 
     python -m benchmarks.campaign [--json] [--cases 64] [--workers 2] [--repeat 1]
 """
@@ -48,6 +49,11 @@ def warm():
     return os.getpid()
 
 
+def cpu_seconds():
+    """CPU time of this process [s] (user + system, its threads included)."""
+    return time.process_time()
+
+
 def run(n_cases=64, workers=2, repeat=1):
     import distributed
 
@@ -58,12 +64,13 @@ def run(n_cases=64, workers=2, repeat=1):
     tmp = Path(tempfile.mkdtemp(prefix="campaign_bench."))
     warm()
     load_before = os.getloadavg()
-    serial, dask_s, failed = [], [], 0
+    serial, dask_s, failed, share_serial, share_dask = [], [], 0, [], []
     for r in range(repeat):
         c = campaign(tmp / f"serial{r}", n_cases)
-        t = time.perf_counter()
+        t, cpu = time.perf_counter(), cpu_seconds()
         s = run_campaign(c, scheduler="serial", progress=False)
         serial.append(time.perf_counter() - t)
+        share_serial.append((cpu_seconds() - cpu) / serial[-1])
         failed += s.failed + s.lost
     cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
                                        processes=True, dashboard_address=":0")
@@ -72,9 +79,12 @@ def run(n_cases=64, workers=2, repeat=1):
         client.run(warm)
         for r in range(repeat):
             c = campaign(tmp / f"dask{r}", n_cases)
+            cpu = client.run(cpu_seconds)
             t = time.perf_counter()
             s = run_campaign(c, scheduler=client, progress=False)
             dask_s.append(time.perf_counter() - t)
+            used = sum(client.run(cpu_seconds).values()) - sum(cpu.values())
+            share_dask.append(used / (workers * dask_s[-1]))
             failed += s.failed + s.lost
     finally:
         client.close()
@@ -92,6 +102,8 @@ def run(n_cases=64, workers=2, repeat=1):
             "identical_arrays": identical, "repeat": repeat,
             "serial_all_s": [round(x, 2) for x in serial],
             "dask_all_s": [round(x, 2) for x in dask_s],
+            "cpu_share_serial": [round(x, 3) for x in share_serial],
+            "cpu_share_dask_per_worker": [round(x, 3) for x in share_dask],
             "load_before": [round(x, 2) for x in load_before],
             "load_after": [round(x, 2) for x in load_after], "cpus": os.cpu_count(),
             "warm": "kernels loaded before timing (this process and every worker)",

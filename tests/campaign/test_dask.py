@@ -41,3 +41,27 @@ def test_jobqueue_example_builds_its_job_script():
         assert "OPENBLAS_NUM_THREADS=1" in script and "distributed.cli.dask_worker" in script
     finally:
         cluster.close()
+
+
+def test_running_scheduler_by_address(tmp_path):
+    """``scheduler="tcp://..."``: a scheduler started elsewhere (here an in-process one with a
+    thread worker); the case's arrays equal the serial run's."""
+    distributed = pytest.importorskip("distributed")
+    from fmbs.campaign import Campaign, run_campaign
+    from fmbs.campaign.store import CaseStore
+    from validation.campaign_faults import arrays_sha256
+
+    base = {"script": str(ROOT / "validation" / "campaign_faults.py"), "analysis": "simulate",
+            "params": {"n_bars": 2}, "simulation": {"t_end": 0.2}}
+    serial = Campaign.from_cases([{"name": "a", "params": {"length": 0.3}}], base=base,
+                                 folder=tmp_path / "serial")
+    run_campaign(serial, scheduler="serial", progress=False)
+    remote = Campaign(**{**serial.__dict__, "folder": tmp_path / "remote"})
+    with distributed.LocalCluster(n_workers=1, processes=False, threads_per_worker=1,
+                                  dashboard_address=None) as cluster:
+        s = run_campaign(remote, scheduler=cluster.scheduler_address, progress=False)
+    assert (s.finished, s.failed, s.lost) == (1, 0, 0)
+    assert s.scheduler == f"scheduler {cluster.scheduler_address}"
+    key = serial.cases[0].key
+    assert arrays_sha256(CaseStore(serial.folder).result_path(key)) == arrays_sha256(
+        CaseStore(remote.folder).result_path(key))
