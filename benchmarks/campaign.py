@@ -8,7 +8,9 @@ this process, and every worker runs one warm-up simulation before the dask timin
 (``Client.run``), so neither timing holds compilation or process start-up. Both campaigns
 write their 64 HDF5 files; the arrays of the two are compared bit for bit. The machine may
 be shared: the load average is reported, the CPU share each process got (CPU seconds over
-wall seconds: 1 on a quiet machine), and ``--repeat`` gives best-of timings.
+wall seconds: 1 on a quiet machine) and the CPU efficiency (CPU seconds of the serial run over
+those of all workers: below 1 by what dask adds per case), and ``--repeat`` gives best-of
+timings.
 
     python -m benchmarks.campaign [--json] [--cases 64] [--workers 2] [--repeat 1]
 """
@@ -102,6 +104,9 @@ def run(n_cases=64, workers=2, repeat=1):
             "identical_arrays": identical, "repeat": repeat,
             "serial_all_s": [round(x, 2) for x in serial],
             "dask_all_s": [round(x, 2) for x in dask_s],
+            # CPU seconds of the serial run over those of the workers: the work dask adds
+            "cpu_efficiency": round(best_serial * share_serial[serial.index(best_serial)] / (
+                workers * best_dask * share_dask[dask_s.index(best_dask)]), 3),
             "cpu_share_serial": [round(x, 3) for x in share_serial],
             "cpu_share_dask_per_worker": [round(x, 3) for x in share_dask],
             "load_before": [round(x, 2) for x in load_before],
