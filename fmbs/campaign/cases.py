@@ -7,7 +7,8 @@ A case is a model script, the keyword parameters of its ``build_model`` (analysi
 options. Its **key** is the first 16 hex digits of the SHA-256 of the canonical JSON (sorted
 keys, floats by ``repr``, so 0.1 and 0.1000000000000000055 are one value) of
 ``{script hash, analysis, params, options}``: the same case has the same key on every machine,
-and an edit of the script (its SHA-256) gives new keys. Its **seed** is child ``index`` of
+and an edit of the script (its SHA-256) gives new keys; for a durability case the hash covers
+the config and every file it names (config_sha256). Its **seed** is child ``index`` of
 ``numpy.random.SeedSequence(campaign seed).spawn(n)``, with ``index`` its place in the table
 sorted by key: the seed depends on the table, never on which worker runs the case or when.
 A script that takes an argument ``rng`` gets ``numpy.random.default_rng(seed)``; one that takes
@@ -92,6 +93,31 @@ def canonical_json(value) -> str:
 
 def file_sha256(path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def config_sha256(path, where="") -> str:
+    """SHA-256 of a durability config and of every file it names (each string value that is
+    the path of a file, relative to the config's folder: the stress matrix, histories, result
+    files, the model script), so that a changed input gives a new key."""
+    path = Path(path)
+    try:
+        raw = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{where}: `config` '{path}': not valid TOML: {exc}") from None
+    h = hashlib.sha256(path.read_bytes())
+
+    def walk(v):
+        if isinstance(v, dict):
+            for k in sorted(v):
+                walk(v[k])
+        elif isinstance(v, list):
+            for x in v:
+                walk(x)
+        elif isinstance(v, str) and (path.parent / v).is_file():
+            h.update(v.encode())
+            h.update(file_sha256(path.parent / v).encode())
+    walk(raw)
+    return h.hexdigest()
 
 
 def case_key(script_sha256, analysis, params, options) -> str:
@@ -291,7 +317,8 @@ def _case(d, base, root, where, hashes, signatures):
             signatures[script] = _signatures(script)
         _check_params(signatures[script], ENTRY[analysis], merged["params"], script, where)
     if script not in hashes:
-        hashes[script] = file_sha256(script)
+        hashes[script] = (config_sha256(script, where) if analysis == "durability"
+                          else file_sha256(script))
     params = json.loads(canonical_json(merged["params"]))  # plain, checked values
     key = case_key(hashes[script], analysis, params, options)
     return Case(name, script, analysis, params, options, hashes[script], key)
