@@ -36,11 +36,15 @@ FULL = {"lengths": [0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7, 0.75], "t_e
 QUICK = {"lengths": [0.3, 0.4, 0.5, 0.6], "t_end": 0.3, "interrupt_after": 2, "hold_s": 1.0}
 
 
-def build_model(length=0.5, n_bars=3, fail=False, pid_file="", hold_s=0.0, rng=None):
+def build_model(length=0.5, n_bars=3, fail=False, pid_file="", hold_s=0.0, die=False,
+                rng=None):
     """The case's model (module docstring); ``fail`` raises, ``pid_file`` gets this process's
-    pid and the build then waits ``hold_s`` [s] (the time to be killed in)."""
+    pid and the build then waits ``hold_s`` [s] (the time to be killed in), ``die`` kills its
+    own process (SIGKILL) on every attempt."""
     from models.spatial_chain import build_model as chain
 
+    if die:
+        os.kill(os.getpid(), signal.SIGKILL)
     if pid_file:
         Path(pid_file).write_text(str(os.getpid()))
         time.sleep(hold_s)

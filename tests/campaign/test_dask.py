@@ -65,3 +65,22 @@ def test_running_scheduler_by_address(tmp_path):
     key = serial.cases[0].key
     assert arrays_sha256(CaseStore(serial.folder).result_path(key)) == arrays_sha256(
         CaseStore(remote.folder).result_path(key))
+
+
+def test_a_case_that_kills_its_worker_every_time_fails_as_killed_worker(tmp_path):
+    """retries = 1: the case is started twice (two workers die), then recorded failed as
+    KilledWorker; the other case finishes."""
+    pytest.importorskip("distributed")
+    from fmbs.campaign import Campaign, run_campaign
+    from fmbs.campaign.store import CaseStore
+
+    base = {"script": str(ROOT / "validation" / "campaign_faults.py"), "analysis": "simulate",
+            "params": {"n_bars": 2}, "simulation": {"t_end": 0.2}}
+    c = Campaign.from_cases([{"name": "dies", "params": {"die": True}},
+                             {"name": "fine", "params": {"length": 0.3}}], base=base,
+                            folder=tmp_path)
+    s = run_campaign(c, scheduler="local", workers=1, retries=1, progress=False)
+    assert (s.finished, s.failed, s.lost) == (1, 1, 0)
+    record = CaseStore(c.folder).failure(c.by_name("dies").key)
+    assert record["exception"] == "KilledWorker" and record["attempts"] == 2
+    assert s.retried == 1 and "KilledWorker" in s.failures["dies"]
