@@ -47,10 +47,15 @@ def case_from_spec(spec) -> Case:
 
 def run_case(spec, folder) -> dict:
     """Run the case ``spec`` (Case.spec) into the store at ``folder``; returns
-    {key, name, status, wall_s, pid, attempts}. Exceptions of the case are recorded, not
-    raised (a KeyboardInterrupt or SystemExit still stops the run)."""
+    {key, name, status, wall_s, pid, attempts}. A case already finished in the store returns
+    at once (the scheduler reruns a task whose result was held by a worker that died).
+    Exceptions of the case are recorded, not raised (a KeyboardInterrupt or SystemExit still
+    stops the run)."""
     case = case_from_spec(spec)
     store = CaseStore(folder)
+    if store.is_finished(case):  # dask recomputes a task whose result died with its worker
+        return {"key": case.key, "name": case.name, "status": FINISHED, "pid": os.getpid(),
+                "wall_s": 0.0, "attempts": store.attempts(case.key)}
     attempts = store.start_attempt(case)
     start = time.perf_counter()
     status = FINISHED
