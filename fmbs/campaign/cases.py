@@ -8,9 +8,12 @@ options. Its **key** is the first 16 hex digits of the SHA-256 of the canonical 
 keys, floats by ``repr``, so 0.1 and 0.1000000000000000055 are one value) of
 ``{script hash, analysis, params, options}``: the same case has the same key on every machine,
 and an edit of the script (its SHA-256) gives new keys; for a durability case the hash covers
-the config and every file it names (config_sha256). Its **seed** is child ``index`` of
-``numpy.random.SeedSequence(campaign seed).spawn(n)``, with ``index`` its place in the table
-sorted by key: the seed depends on the table, never on which worker runs the case or when.
+the config and every file it names (config_sha256). Its **seed** is the SeedSequence of the
+campaign seed with the case's key as spawn key, ``SeedSequence(campaign seed, spawn_key=(key
+>> 32, key & 0xffffffff))`` (numpy's child mechanism, spawned by name instead of by count):
+it depends on the campaign seed and the case alone, never on the other cases of the table,
+on which worker runs it or when; adding a case leaves the others' seeds and results as they
+were.
 A script that takes an argument ``rng`` gets ``numpy.random.default_rng(seed)``; one that takes
 ``seed`` gets the 32-bit integer ``seed.generate_state(1)[0]``.
 
@@ -130,7 +133,7 @@ def case_key(script_sha256, analysis, params, options) -> str:
 @dataclass(frozen=True)
 class Case:
     """One checked case: ``key``, ``index`` (in the key-sorted table) and ``seed`` (the
-    SeedSequence child of that index) are set by the Campaign."""
+    campaign seed and the key's spawn key, `spawn_key`) are set by the Campaign."""
 
     name: str
     script: Path
@@ -212,6 +215,13 @@ def _table(raw, key, where):
     return value
 
 
+def spawn_key(key):
+    """The SeedSequence spawn key of a case from its 16-hex-digit ``key``: its 64 bits as two
+    32-bit words (module docstring)."""
+    k = int(key, 16)
+    return (k >> 32, k & 0xFFFFFFFF)
+
+
 def _build(raw, root, file):
     _unknown(raw, TOP_KEYS, file)
     name = raw.get("name", "campaign")
@@ -255,9 +265,7 @@ def _build(raw, root, file):
     damage = _damage(raw.get("damage"), cases, file)
     mix = _mix(_table(raw, "mix", file), names, file)
     cases.sort(key=lambda c: c.key)
-    children = np.random.SeedSequence(seed).spawn(len(cases))
-    cases = tuple(Case(**{**c.__dict__, "index": i,
-                          "seed": (seed, tuple(int(k) for k in children[i].spawn_key))})
+    cases = tuple(Case(**{**c.__dict__, "index": i, "seed": (seed, spawn_key(c.key))})
                   for i, c in enumerate(cases))
     folder = Path(raw["output"])
     return Campaign(str(name), seed, folder if folder.is_absolute() else root / folder, cases,

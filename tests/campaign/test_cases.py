@@ -52,16 +52,24 @@ def test_keys_stable_and_distinct(tmp_path, script):
     assert edited.cases[0].key != keys["d"]
 
 
-def test_seeds_follow_the_key_order_not_the_definition_order(tmp_path, script):
+def test_a_seed_is_the_campaign_seed_and_the_case_key_alone(tmp_path, script):
+    """Each case's stream is numpy's SeedSequence(campaign seed, spawn_key = the key's two
+    32-bit words): the same for any order of the definition and when other cases are added
+    (their files stay valid); another campaign seed gives other streams."""
     defs = [{"name": f"c{i}", "params": {"length": 0.1 * (i + 1)}} for i in range(5)]
     a = _campaign(tmp_path, script, defs, seed=7)
     b = _campaign(tmp_path, script, defs[::-1], seed=7)
+    more = _campaign(tmp_path, script, defs + [{"name": "c9", "params": {"length": 0.77}}],
+                     seed=7)
     assert [x.key for x in a.cases] == sorted(x.key for x in a.cases)
-    children = np.random.SeedSequence(7).spawn(5)
-    for i, (x, y) in enumerate(zip(a.cases, b.cases)):
+    by_name = {x.name: x for x in more.cases}
+    for x, y in zip(a.cases, b.cases):
         assert (x.name, x.index, x.seed) == (y.name, y.index, y.seed)
+        k = int(x.key, 16)
+        expect = np.random.SeedSequence(7, spawn_key=(k >> 32, k & 0xFFFFFFFF))
         np.testing.assert_array_equal(x.seed_sequence().generate_state(4),
-                                      children[i].generate_state(4))
+                                      expect.generate_state(4))
+        assert by_name[x.name].seed == x.seed
     c = _campaign(tmp_path, script, defs, seed=8)
     assert a.cases[0].seed_sequence().generate_state(1) != c.cases[0].seed_sequence(
     ).generate_state(1)
