@@ -111,7 +111,7 @@ def run_config(module, args):
     for key in ("statics", "keep_jacobian"):
         if not isinstance(config.get(key, False), bool):
             raise CliError(f"{source[key]}: must be True or False, got {config[key]!r}.")
-    if config.get("linear_solver", "dense") not in LINEAR_SOLVERS:
+    if config.get("linear_solver", "auto") not in LINEAR_SOLVERS:
         raise CliError(f"{source['linear_solver']}: must be one of {LINEAR_SOLVERS}, got "
                        f"{config['linear_solver']!r}.")
     if config.get("plot") is not None:
@@ -176,7 +176,7 @@ def run(args):
                        rtol=config["rtol"], atol=config["atol"], atol_v=config["atol_v"],
                        dt_out=config["dt_out"],
                        keep_jacobian=config.get("keep_jacobian", False),
-                       linear_solver=config.get("linear_solver", "dense"), q0=q0, out=h5,
+                       linear_solver=config.get("linear_solver", "auto"), q0=q0, out=h5,
                        progress=True)
     except SimulationError as exc:
         print(f"fmbs: {exc}\nfmbs: the {len(exc.results)} output points up to the failure are "

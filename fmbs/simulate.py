@@ -20,11 +20,15 @@ from . import warmup
 from .forces.friction import self_locking_message, zone_tolerance_warnings
 from .formulations import MultibodyDAE
 from .integrate import Event, solve_dae_jit
-from .integrate.sparse_lu import column_order, sparse_lu
+from .integrate.sparse_lu import sparse_lu
+from .jacobian_coo import coo_pattern, jacobian_coo_jit, jacobian_yp_coo_jit
 from .recording import Recording
 from .switching import Switches
 
-LINEAR_SOLVERS = ("dense", "sparse")
+LINEAR_SOLVERS = ("auto", "dense", "sparse")
+#: ``linear_solver="auto"`` is "sparse" from this many DAE unknowns on. Measured (GGL spatial
+#: chain, ms per step dense / sparse): see `_linear_algebra`.
+SPARSE_FROM = 400
 
 
 class SimulationError(RuntimeError):
@@ -105,7 +109,7 @@ def check_options(t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, t0=0.0, dt_
 def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=None, q0=None,
              v0=None, t0=0.0, dt_out=None, accelerations=False, multipliers=False, out=None,
              progress=False, max_step=np.inf, first_step=None, max_order=5, events=(),
-             keep_jacobian=False, linear_solver="dense", raise_on_failure=True):
+             keep_jacobian=False, linear_solver="auto", raise_on_failure=True):
     """Integrate ``system`` from ``t0`` to ``t_end`` [s].
 
     Parameters
@@ -224,7 +228,6 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, atol
     def store(t, y, yp):
         store_point(t, *dae.unpack(y))
 
-    jac_yp = kernels.jacobian_yp_jit if keep_jacobian else None
     warmup.join()  # the solver's kernels, if a second process compiles them (warmup.py)
     wall = time.perf_counter()
     if switches is not None:
@@ -235,7 +238,8 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, atol
                                                 multipliers=multipliers),
             t0, t_end, q0, v0, events, t_eval, store_point,
             dict(rtol=rtol, max_step=max_step, max_order=max_order,
-                 first_step=first_step, jac_yp=jac_yp, linear_solver=linear_solver),
+                 first_step=first_step, keep_jacobian=keep_jacobian,
+                 linear_solver=linear_solver),
             (atol, atol_v))
         info["switches"] = [dict(t=t, element=e, state=st, direction=d)
                             for t, e, st, d in switches.log]
@@ -249,8 +253,7 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, atol
         options = dict(rtol=rtol, atol=dae.absolute_tolerances(atol, y0, atol_v),
                        error_scale=dae.error_scale(), index2=dae.index2_mask(),
                        max_step=max_step, max_order=max_order, first_step=first_step,
-                       component_names=dae.component_names(), t_eval=t_eval, callback=store,
-                       linear_solver=_linear_solver(linear_solver, dae, t0, y0, yp0))
+                       component_names=dae.component_names(), t_eval=t_eval, callback=store)
         compiled = not dae_events
         jam = self_locking_message(system, t0, *dae.unpack(y0)[:2])
         if jam is not None:  # no consistent state to start from
@@ -260,8 +263,10 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, atol
         else:
             # residual, Jacobian and projection are the fused kernels of compiled.py, the BDF
             # is integrate/bdf.py; the user's Python events are evaluated after every step
+            solver, jac, jac_yp = _linear_algebra(linear_solver, dae, t0, y0, yp0,
+                                                  keep_jacobian)
             sol = solve_dae_jit(kernels.residual_jit, (t0, t_end), y0, yp0, args=dae.args,
-                                jac=kernels.jacobian_jit, jac_yp=jac_yp,
+                                jac=jac, jac_yp=jac_yp, linear_solver=solver,
                                 project=kernels.project_jit if formulation == "index1" else None,
                                 events=dae_events, chunk_steps=200 if progress else 2000,
                                 **options)
@@ -278,16 +283,19 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, atol
     return sol, time.perf_counter() - wall
 
 
-def _linear_solver(kind, dae, t, y, yp):
-    """The BDF's linear solver: None (dense LU) or the sparse LU in the COLAMD order of the
-    pattern of dF/dy + dF/dy' at (t, y, yp)."""
+def _linear_algebra(kind, dae, t, y, yp, keep_jacobian):
+    """(linear solver, jac, jac_yp) of the BDF for ``linear_solver=kind``: the dense LU (None)
+    with the dense iteration matrix of compiled.py, or the sparse LU (integrate/sparse_lu.py)
+    of the entry list of jacobian_coo.py, its pattern and order taken at (t, y, yp)."""
+    if kind == "auto":
+        kind = "sparse" if y.size >= SPARSE_FROM else "dense"
     if kind == "dense":
-        return None
-    n = y.size
-    J, B = np.zeros((n, n)), np.zeros((n, n))
-    kernels.jacobian_jit(float(t), y, yp, 1.0, dae.args, J.T)
-    kernels.jacobian_yp_jit(float(t), y, yp, 1.0, dae.args, B.T)
-    return sparse_lu(column_order((J != 0) | (B != 0)))
+        return None, kernels.jacobian_jit, kernels.jacobian_yp_jit if keep_jacobian else None
+    rows, cols = coo_pattern(dae.args, t, y, yp)
+    values = np.zeros((rows.size, 1), order="F")
+    jacobian_coo_jit(float(t), y, yp, 1.0, dae.args, values)
+    return (sparse_lu(y.size, rows, cols, values[:, 0]), jacobian_coo_jit,
+            jacobian_yp_coo_jit if keep_jacobian else None)
 
 
 def _failed_at_start(message):
@@ -377,17 +385,18 @@ def _integrate_switched(switches, system, formulation, dae_options, t0, t_end, q
                       max_step=min(options["max_step"], switches.zone_max_step(t, q, v)),
                       max_order=options["max_order"], first_step=options["first_step"],
                       component_names=dae.component_names(), t_eval=seg_eval,
-                      callback=callback, linear_solver=_linear_solver(
-                          options["linear_solver"], dae, t, y0, yp0))
+                      callback=callback)
+        solver, jac, jac_yp = _linear_algebra(options["linear_solver"], dae, t, y0, yp0,
+                                              options["keep_jacobian"])
         project = kernels.project_jit if formulation == "index1" else None
         if events:  # the user's Python events, and the switch events with them in Python
             sol = solve_dae_jit(kernels.residual_jit, (t, t_seg), y0, yp0, args=dae.args,
-                                jac=kernels.jacobian_jit, jac_yp=options["jac_yp"],
+                                jac=jac, jac_yp=jac_yp, linear_solver=solver,
                                 project=project, events=seg_events, **common)
         else:  # the switch events in machine code (compiled.switch_watch_jit)
             switches.update_codes()
             sol = solve_dae_jit(kernels.residual_jit, (t, t_seg), y0, yp0, args=dae.args,
-                                jac=kernels.jacobian_jit, jac_yp=options["jac_yp"],
+                                jac=jac, jac_yp=jac_yp, linear_solver=solver,
                                 project=project, watch=kernels.switch_watch_jit,
                                 watch_directions=np.full(n_switch, -1), **common)
         dae.n_projections = sol.stats["n_steps"] if formulation == "index1" else 0

@@ -364,7 +364,7 @@ def setup(fun, jac, jac_yp, use_jac, use_jac_yp, factor, args, t_new, cj, h, JT,
     also the kept pieces ``JX[0] = dF/dy + cj dF/dyp`` (unfactored) and ``JX[1] = dF/dyp``
     (``jac_yp``), from which `reform` builds the matrix of another cj. Returns (reason
     code, component)."""
-    n = JT.shape[0]
+    n0, n1 = JT.shape     # n × n, or 1 × entries (a sparse solver's list, linsolve.py)
     y_pred, yp_pred = wk[W_Y_PRED], wk[W_YP_PRED]
     st[I_NJEV] += 1
     st[I_LU_OK] = 0
@@ -374,20 +374,20 @@ def setup(fun, jac, jac_yp, use_jac, use_jac_yp, factor, args, t_new, cj, h, JT,
         jac(t_new, y_pred, yp_pred, cj, args, JT.T)
     else:
         fd_matrix(fun, args, t_new, y_pred, yp_pred, cj, wk[W_F0], h, wk[W_SCALE], JT, wk, st)
-    for j in range(n):
-        for i in range(n):
+    for j in range(n0):
+        for i in range(n1):
             if not np.isfinite(JT[j, i]):
-                return R_JAC_NONFINITE, j
+                return R_JAC_NONFINITE, j if n0 == n1 else -1 - i
     st[I_JAC_CURRENT] = 1
     st[I_JAC_AGE] = 0
     if use_jac_yp:
         K, B = JX[0], JX[1]
         B[:, :] = 0.0
         jac_yp(t_new, y_pred, yp_pred, cj, args, B.T)
-        for j in range(n):
-            for i in range(n):
+        for j in range(n0):
+            for i in range(n1):
                 if not np.isfinite(B[j, i]):
-                    return R_JAC_NONFINITE, j
+                    return R_JAC_NONFINITE, j if n0 == n1 else -1 - i
                 K[j, i] = JT[j, i]
         fs[F_CJ_JAC] = cj
         st[I_JX_OK] = 1
@@ -399,7 +399,7 @@ def refactor(factor, cj, JT, fw, iw, fs, st):
     """Factor the iteration matrix in ``JT`` (formed at ``cj``); (reason code, component)."""
     info = factor(JT, fw, iw)
     st[I_NLU] += 1
-    if info > 0:
+    if info != 0:   # > 0: the column's zero pivot + 1; < 0: the solver's failure code
         return R_SINGULAR, info - 1
     st[I_LU_OK] = 1
     fs[F_CJ_LU] = cj
@@ -413,12 +413,11 @@ def reform(factor, cj, JT, JX, fw, iw, fs, st):
     J(cj_J) + (cj - cj_J) dF/dyp``, factored (no residual: the Jacobian is reused while
     Newton converges with it, as scipy's BDF keeps its Jacobian and refactors ``I - c J``
     at every change of h, Shampine & Reichelt [1]_); (reason code, component)."""
-    n = JT.shape[0]
     st[I_LU_OK] = 0
     dc = cj - fs[F_CJ_JAC]
     K, B = JX[0], JX[1]
-    for j in range(n):
-        for i in range(n):
+    for j in range(JT.shape[0]):
+        for i in range(JT.shape[1]):
             JT[j, i] = K[j, i] + dc * B[j, i]
     return refactor(factor, cj, JT, fw, iw, fs, st)
 

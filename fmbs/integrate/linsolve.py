@@ -45,6 +45,10 @@ class LinearSolver(NamedTuple):
         self.factor.compile(FACTOR_TYPE.signature)
         self.solve.compile(SOLVE_TYPE.signature)
 
+    def matrix(self, n):
+        """The storage of an n × n iteration matrix (dense: itself, column-major)."""
+        return np.zeros((n, n))
+
     def work_arrays(self, n):
         """Float and int32 work arrays for an n × n matrix."""
         n_float, n_int = self.workspace(n)

@@ -1,22 +1,24 @@
-"""Sparse LU of the iteration matrix for the linear-solver seam (linsolve.py).
+"""Sparse LU of the iteration matrix for the linear-solver seam (linsolve.py), O(entries).
 
-The multibody iteration matrix ``J = dF/dy + cj dF/dy'`` is sparse: 3 323 nonzeros of
-438² = 191 844 (1.7 %) for the ICE-1 coach on its flexible track (models/ice1_coach.py), and
-its LU has 6 674 with a fill-reducing column order (SuperLU's COLAMD). Dense LAPACK spends
-O(n³) on the factors and O(n²) on each of the Newton iteration's solves; this solver spends
-O(n²) simple operations on a factorization (a scan of the dense matrix the seam hands over)
-and O(nnz(L + U)) on a solve.
+The matrix comes as a list of entries in a fixed order (fmbs/jacobian_coo.py): the seam's
+``A`` is then (1 × entries), and ``factor`` first sums the entries into the compressed
+columns (CSC) of the pattern, ``slot[e]`` being entry e's position. The pattern, the slots,
+the fill-reducing column order and the storage of the factors are fixed when the solver is
+made (`sparse_lu`), once per pattern.
 
-The factorization is the left-looking LU of Gilbert & Peierls [1]_ (column by column: a
-sparse triangular solve with the columns of L computed so far, then threshold partial
-pivoting), here without the depth-first search of the reach, each column's update scanning
-the earlier columns in their order. The pivot is the entry in the column's own row (its
-"diagonal", which keeps the pattern and the fill of the order) when its magnitude is at
-least ``DIAGONAL_PIVOT_THRESHOLD`` times the column's largest candidate, else the largest
-(threshold pivoting, Duff, Erisman & Reid [2]_ §7.8; SuperLU's ``diag_pivot_thresh``).
+The factorization is the left-looking LU of Gilbert & Peierls [1]_: column by column, the
+pattern of ``L^-1 a`` is the reach of ``a``'s rows in the graph of the columns of L computed
+so far (a depth-first search), the triangular solve runs over it in topological order, and the
+pivot is chosen by threshold partial pivoting (Duff, Erisman & Reid [2]_ §7.8; SuperLU's
+``diag_pivot_thresh``): the entry in the column's own row while its magnitude is at least
+``DIAGONAL_PIVOT_THRESHOLD`` times the largest candidate's, else the largest. The work is
+proportional to the arithmetic (Gilbert & Peierls' theorem), not to n², and a solve is
+O(nnz(L + U)); the algorithm is T. Davis's ``cs_lu`` / ``cs_spsolve`` / ``cs_reach`` [3]_.
 
-The column order is given when the solver is made (`sparse_lu(order)`), e.g. SuperLU's COLAMD
-order of the matrix's pattern (`column_order`); it only decides the fill, not the result.
+The column order is SuperLU's minimum degree on the pattern of ``A^T + A`` (scipy's
+``permc_spec="MMD_AT_PLUS_A"``), which suits the diagonal pivots of the structurally
+symmetric multibody matrix: measured on the 200-bar spatial chain (4 000 unknowns),
+nnz(L + U) = 62 000 against 98 000 with COLAMD.
 
 References
 ----------
@@ -24,6 +26,7 @@ References
        arithmetic operations", SIAM J. Sci. Stat. Comput. 9 (1988), 862-874.
 .. [2] I. S. Duff, A. M. Erisman, J. K. Reid, "Direct Methods for Sparse Matrices", 2nd ed.,
        Oxford 2017.
+.. [3] T. A. Davis, "Direct Methods for Sparse Linear Systems", SIAM 2006, §6.2-6.3.
 """
 
 import numpy as np
@@ -34,161 +37,249 @@ from numba import njit
 from .linsolve import LinearSolver
 
 #: A column's own-row entry is its pivot while |a_jj| >= this times the largest candidate.
-DIAGONAL_PIVOT_THRESHOLD = 1.0
+DIAGONAL_PIVOT_THRESHOLD = 0.1
+#: Storage of the factors: this many times nnz(L + U) of the first matrix, plus 4 n.
+CAPACITY_FACTOR = 3
 
-# int32 work ``iw``: the column order, the pivot rows, the row -> step map, the column
-# pointers of L and U, then the row (L) and step (U) indices. float ``fw``: the work column,
-# U's diagonal, then the values of L and U.
+# int32 ``iw``: header (n, entries, nnz(A), capacity of L, of U), slot[entries], Ap[n + 1],
+# Ai[nnz(A)], q[n] (the column order), pinv[n] (row -> pivot step), Lp[n + 1], Up[n + 1],
+# Li[cap L], Ui[cap U], work: xi[2 n], mark[n]. float ``fw``: Ax[nnz(A)], x[n], Lx, Ux.
+H = 5
+
+
 @njit(cache=True)
-def _layout(n):
-    """(capacity of L and of U, offsets of L's and U's column pointers and indices in iw)."""
-    cap = n * (n - 1) // 2 + 1     # off-diagonal entries of a triangle, at most
-    lp = 3 * n
-    up = lp + n + 1
-    li = up + n + 1
-    return cap, lp, up, li, li + cap
+def _offsets(iw):
+    n, ne, nnz, capl, capu = iw[0], iw[1], iw[2], iw[3], iw[4]
+    o_slot = H
+    o_ap = o_slot + ne
+    o_ai = o_ap + n + 1
+    o_q = o_ai + nnz
+    o_pinv = o_q + n
+    o_lp = o_pinv + n
+    o_up = o_lp + n + 1
+    o_li = o_up + n + 1
+    o_ui = o_li + capl
+    o_xi = o_ui + capu
+    o_mark = o_xi + 2 * n
+    return n, ne, nnz, capl, capu, o_slot, o_ap, o_ai, o_q, o_pinv, o_lp, o_up, o_li, o_ui, \
+        o_xi, o_mark
+
+
+@njit(cache=True)
+def _reach(iw, o_ap, o_ai, col, o_lp, o_li, o_pinv, o_xi, o_mark, n, stamp):
+    """Rows reachable from column ``col`` of A in the graph of L, in topological order in
+    ``xi[top:n]`` (Davis [3]_, ``cs_reach`` / ``cs_dfs``, non-recursive); returns top."""
+    top = n
+    st = o_xi + n            # the search's positions in each stacked column
+    for pa in range(iw[o_ap + col], iw[o_ap + col + 1]):
+        j0 = iw[o_ai + pa]
+        if iw[o_mark + j0] == stamp:
+            continue
+        head = 0
+        iw[o_xi] = j0
+        while head >= 0:
+            j = iw[o_xi + head]
+            jnew = iw[o_pinv + j]
+            if iw[o_mark + j] != stamp:
+                iw[o_mark + j] = stamp
+                iw[st + head] = 0 if jnew < 0 else iw[o_lp + jnew]
+            done = True
+            p2 = 0 if jnew < 0 else iw[o_lp + jnew + 1]
+            for p in range(iw[st + head], p2):
+                i = iw[o_li + p]
+                if iw[o_mark + i] == stamp:
+                    continue
+                iw[st + head] = p + 1
+                head += 1
+                iw[o_xi + head] = i
+                done = False
+                break
+            if done:
+                head -= 1
+                top -= 1
+                iw[o_xi + top] = j
+    return top
 
 
 @njit(cache=True)
 def sparse_factor(A, fw, iw):
-    """LU of J (column-major in ``A``, ``A[j, i] = J[i, j]``) into ``fw``, ``iw``: the
-    seam's ``factor``; 0, or ``k + 1`` when the k-th column of the order has no nonzero
-    candidate pivot (structurally or numerically singular)."""
-    n = A.shape[0]
-    cap, lp, up, li, ui = _layout(n)
-    x = fw[0:n]
-    udiag = fw[n:2 * n]
-    lx0 = 3 * n
-    ux0 = lx0 + cap
-    order = iw[0:n]
-    prow = iw[n:2 * n]
-    pinv = iw[2 * n:3 * n]
-    rows = np.empty(n, dtype=np.int32)      # the rows of x's pattern
-    mark = np.full(n, -1, dtype=np.int32)   # mark[i] = k: row i is in column k's pattern
+    """LU of the matrix whose entries are ``A[0, :]`` (summed into the pattern's CSC) into
+    ``fw``, ``iw``: the seam's ``factor``; 0, or ``c + 1`` when column c of the matrix has no
+    nonzero candidate pivot (singular), ``-1`` when the factors outgrow their storage."""
+    (n, ne, nnz, capl, capu, o_slot, o_ap, o_ai, o_q, o_pinv, o_lp, o_up, o_li, o_ui, o_xi,
+     o_mark) = _offsets(iw)
+    ax = 0
+    x0 = nnz
+    lx0 = x0 + n
+    ux0 = lx0 + capl
+    for p in range(nnz):
+        fw[ax + p] = 0.0
+    for e in range(ne):
+        fw[ax + iw[o_slot + e]] += A[0, e]
     for i in range(n):
-        pinv[i] = -1
-        x[i] = 0.0
-    nl = 0
-    nu = 0
-    iw[lp] = 0
-    iw[up] = 0
+        iw[o_pinv + i] = -1
+        iw[o_mark + i] = -1
+        fw[x0 + i] = 0.0
+    lnz = 0
+    unz = 0
     for k in range(n):
-        c = order[k]
-        m = 0
-        for i in range(n):
-            a = A[c, i]
-            if a != 0.0:
-                x[i] = a
-                rows[m] = i
-                mark[i] = k
-                m += 1
-        # x <- L^-1 x over the earlier columns, in their order (a nonzero made by a column
-        # lies in a row pivoted later or not yet: the sequential scan is a topological order)
-        for s in range(k):
-            r = prow[s]
-            v = x[r]
-            if v != 0.0:
-                iw[ui + nu] = s
-                fw[ux0 + nu] = v
-                nu += 1
-                for e in range(iw[lp + s], iw[lp + s + 1]):
-                    i = iw[li + e]
-                    if mark[i] != k:
-                        rows[m] = i
-                        mark[i] = k
-                        m += 1
-                    x[i] -= fw[lx0 + e] * v
+        iw[o_lp + k] = lnz
+        iw[o_up + k] = unz
+        col = iw[o_q + k]
+        top = _reach(iw, o_ap, o_ai, col, o_lp, o_li, o_pinv, o_xi, o_mark, n, k)
+        if lnz + n - top + 1 > capl or unz + n - top + 1 > capu:
+            return np.int64(-1)
+        for pa in range(iw[o_ap + col], iw[o_ap + col + 1]):
+            fw[x0 + iw[o_ai + pa]] = fw[ax + pa]
+        for px in range(top, n):      # x <- L^-1 x over the reach, unit diagonal first
+            j = iw[o_xi + px]
+            jc = iw[o_pinv + j]
+            if jc < 0:
+                continue
+            xj = fw[x0 + j]
+            for p in range(iw[o_lp + jc] + 1, iw[o_lp + jc + 1]):
+                fw[x0 + iw[o_li + p]] -= fw[lx0 + p] * xj
         big = 0.0
-        p = -1
-        for t in range(m):
-            i = rows[t]
-            if pinv[i] < 0 and abs(x[i]) > big:
-                big = abs(x[i])
-                p = i
-        if p < 0 or not big > 0.0:
-            return np.int64(k + 1)
-        if pinv[c] < 0 and abs(x[c]) >= DIAGONAL_PIVOT_THRESHOLD * big:
-            p = c
-        piv = x[p]
-        udiag[k] = piv
-        prow[k] = p
-        pinv[p] = k
-        for t in range(m):
-            i = rows[t]
-            if pinv[i] < 0 and x[i] != 0.0:
-                iw[li + nl] = i
-                fw[lx0 + nl] = x[i] / piv
-                nl += 1
-            x[i] = 0.0
-        iw[lp + k + 1] = nl
-        iw[up + k + 1] = nu
+        ipiv = -1
+        for px in range(top, n):
+            i = iw[o_xi + px]
+            if iw[o_pinv + i] < 0:
+                a = abs(fw[x0 + i])
+                if a > big:
+                    big = a
+                    ipiv = i
+            else:
+                iw[o_ui + unz] = iw[o_pinv + i]
+                fw[ux0 + unz] = fw[x0 + i]
+                unz += 1
+        if ipiv < 0 or not big > 0.0:
+            return np.int64(col + 1)
+        if iw[o_pinv + col] < 0 and iw[o_mark + col] == k and (
+                abs(fw[x0 + col]) >= DIAGONAL_PIVOT_THRESHOLD * big):
+            ipiv = col
+        piv = fw[x0 + ipiv]
+        iw[o_ui + unz] = k          # U's diagonal last in its column
+        fw[ux0 + unz] = piv
+        unz += 1
+        iw[o_pinv + ipiv] = k
+        iw[o_li + lnz] = ipiv       # L's unit diagonal first
+        fw[lx0 + lnz] = 1.0
+        lnz += 1
+        for px in range(top, n):
+            i = iw[o_xi + px]
+            if iw[o_pinv + i] < 0:
+                iw[o_li + lnz] = i
+                fw[lx0 + lnz] = fw[x0 + i] / piv
+                lnz += 1
+            fw[x0 + i] = 0.0
+    iw[o_lp + n] = lnz
+    iw[o_up + n] = unz
+    for p in range(lnz):            # L's rows to pivot steps
+        iw[o_li + p] = iw[o_pinv + iw[o_li + p]]
     return np.int64(0)
 
 
 @njit(cache=True)
 def sparse_solve(A, fw, iw, b):
     """``b <- J^-1 b`` from the factors of `sparse_factor` (the seam's ``solve``)."""
-    n = A.shape[0]
-    cap, lp, up, li, ui = _layout(n)
-    udiag = fw[n:2 * n]
-    z = fw[2 * n:3 * n]
-    lx0 = 3 * n
-    ux0 = lx0 + cap
-    order = iw[0:n]
-    prow = iw[n:2 * n]
-    for k in range(n):          # L z = P b, columnwise
-        zk = b[prow[k]]
-        z[k] = zk
-        if zk != 0.0:
-            for e in range(iw[lp + k], iw[lp + k + 1]):
-                b[iw[li + e]] -= fw[lx0 + e] * zk
-    for k in range(n - 1, -1, -1):   # U w = z, columnwise
-        wk = z[k] / udiag[k]
-        z[k] = wk
-        if wk != 0.0:
-            for e in range(iw[up + k], iw[up + k + 1]):
-                z[iw[ui + e]] -= fw[ux0 + e] * wk
+    (n, ne, nnz, capl, capu, o_slot, o_ap, o_ai, o_q, o_pinv, o_lp, o_up, o_li, o_ui, o_xi,
+     o_mark) = _offsets(iw)
+    x0 = nnz
+    lx0 = x0 + n
+    ux0 = lx0 + capl
+    for i in range(n):
+        fw[x0 + iw[o_pinv + i]] = b[i]
+    for j in range(n):              # L z = P b
+        xj = fw[x0 + j]
+        if xj != 0.0:
+            for p in range(iw[o_lp + j] + 1, iw[o_lp + j + 1]):
+                fw[x0 + iw[o_li + p]] -= fw[lx0 + p] * xj
+    for j in range(n - 1, -1, -1):  # U w = z
+        p_end = iw[o_up + j + 1] - 1
+        xj = fw[x0 + j] / fw[ux0 + p_end]
+        fw[x0 + j] = xj
+        if xj != 0.0:
+            for p in range(iw[o_up + j], p_end):
+                fw[x0 + iw[o_ui + p]] -= fw[ux0 + p] * xj
     for k in range(n):
-        b[order[k]] = z[k]
+        b[iw[o_q + k]] = fw[x0 + k]
 
 
-def _sparse_workspace(n):
-    cap = n * (n - 1) // 2 + 1
-    return 3 * n + 2 * cap, 5 * n + 2 + 2 * cap
+def _check_pattern(n, rows, cols):
+    rows = np.asarray(rows)
+    cols = np.asarray(cols)
+    if rows.ndim != 1 or rows.shape != cols.shape:
+        raise ValueError(f"`rows` and `cols` must be 1-D of one length, got shapes "
+                         f"{rows.shape} and {cols.shape}.")
+    if rows.size and (min(rows.min(), cols.min()) < 0 or max(rows.max(), cols.max()) >= n):
+        raise ValueError(f"`rows` and `cols` must lie in 0..{n - 1}.")
+    return rows.astype(np.int64), cols.astype(np.int64)
 
 
-def column_order(pattern):
-    """SuperLU's COLAMD column order of the n × n matrix ``pattern`` (its nonzeros count)."""
-    pattern = np.asarray(pattern)
-    if pattern.ndim != 2 or pattern.shape[0] != pattern.shape[1]:
-        raise ValueError(f"`pattern` must be a square matrix, got shape {pattern.shape}.")
-    S = sp.csc_matrix((pattern != 0).astype(float) + sp.eye(pattern.shape[0]))
-    # scipy's perm_c maps a column to its position (A Pc, Pc[i, perm_c[i]] = 1): the order is
-    # its inverse
-    return np.argsort(spl.splu(S, permc_spec="COLAMD").perm_c).astype(np.int32)
+def column_order(S):
+    """SuperLU's minimum-degree order on the pattern of ``S^T + S`` (a scipy sparse square
+    matrix), as the column order of the factorization."""
+    S = sp.csc_matrix(S, dtype=float)
+    n = S.shape[0]
+    P = sp.csc_matrix((np.ones(S.nnz), S.indices, S.indptr), shape=S.shape)
+    P = P + sp.eye(n, format="csc")
+    lu = spl.splu(P, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0)
+    return np.argsort(lu.perm_c).astype(np.int32)
 
 
 class SparseLU(LinearSolver):
-    """The sparse LU as a `linsolve.LinearSolver` with its column order in the work arrays."""
+    """The sparse LU as a `linsolve.LinearSolver`: pattern, slots, order and storage in its
+    work arrays; the iteration matrix is its list of entries (1 × entries)."""
+
+    def matrix(self, n):
+        self._check(n)
+        return np.zeros((1, self.rows.size))
 
     def work_arrays(self, n):
-        if self.order is not None and self.order.size != n:
-            raise ValueError(f"the sparse LU's column order has {self.order.size} entries, "
-                             f"the matrix {n} columns.")
-        fw, iw = LinearSolver.work_arrays(self, n)
-        iw[:n] = np.arange(n) if self.order is None else self.order
-        return fw, iw
+        self._check(n)
+        return self.fw.copy(), self.iw.copy()
+
+    def _check(self, n):
+        if n != self.n:
+            raise ValueError(f"the sparse LU was made for {self.n} unknowns, the matrix has "
+                             f"{n}.")
+
+    def column_of_entry(self, e):
+        """The matrix column of entry ``e`` (for messages)."""
+        return int(self.cols[e])
 
 
-def sparse_lu(order=None):
-    """The sparse LU solver with the column ``order`` (a permutation of 0..n-1, e.g.
-    `column_order`; None: the natural order)."""
-    if order is not None:
-        order = np.asarray(order)
-        n = order.size
-        if order.ndim != 1 or not np.array_equal(np.sort(order), np.arange(n)):
-            raise ValueError("`order` must be a permutation of 0..n-1.")
-    solver = SparseLU("sparse LU (left-looking, threshold pivoting)", sparse_factor,
-                      sparse_solve, _sparse_workspace)
+def sparse_lu(n, rows, cols, values=None):
+    """The sparse LU solver of the n × n matrices whose entries come in the order ``rows``,
+    ``cols`` (repeated positions are summed). ``values``: a matrix of the pattern whose
+    factors size the storage (`CAPACITY_FACTOR` times theirs; default all ones)."""
+    rows, cols = _check_pattern(n, rows, cols)
+    ne = rows.size
+    S = sp.csc_matrix((np.ones(ne), (rows, cols)), shape=(n, n))
+    S.sum_duplicates()
+    S.sort_indices()
+    ap, ai = S.indptr, S.indices
+    # slot of each entry: its position in the sorted CSC pattern
+    key = cols * n + rows
+    pos_key = np.repeat(np.arange(n), np.diff(ap)) * n + ai
+    slot = np.searchsorted(pos_key, key)
+    order = column_order(S)
+    vals = np.ones(ne) if values is None else np.asarray(values, dtype=float)
+    if vals.shape != (ne,):
+        raise ValueError(f"`values` must have {ne} entries, got shape {vals.shape}.")
+    V = sp.csc_matrix((vals, (rows, cols)), shape=(n, n))
+    lu = spl.splu(V[:, order], permc_spec="NATURAL",
+                  diag_pivot_thresh=DIAGONAL_PIVOT_THRESHOLD)
+    cap = CAPACITY_FACTOR * (lu.L.nnz + lu.U.nnz) + 4 * n
+    iw = np.zeros(H + ne + 3 * (n + 1) + ai.size + 2 * n + 2 * cap + 3 * n, np.int32)
+    iw[:H] = n, ne, ai.size, cap, cap
+    o = H
+    for block in (slot, ap, ai, order):
+        iw[o:o + block.size] = block
+        o += block.size
+    fw = np.zeros(ai.size + n + 2 * cap)
+    solver = SparseLU("sparse LU (Gilbert-Peierls, threshold pivoting)", sparse_factor,
+                      sparse_solve, lambda m: (fw.size, iw.size))
+    solver.n, solver.rows, solver.cols, solver.fw, solver.iw = n, rows, cols, fw, iw
     solver.order = order
     return solver

@@ -452,8 +452,8 @@ class BDF:
         st[I_STATUS] = RUNNING
         self.y, self.yp = y, yp
         self.atol = np.full(n, atol) if np.ndim(atol) == 0 else np.array(atol, dtype=float)
-        self.JT = np.zeros((n, n))
-        self.JX = np.zeros((2, n, n) if self._use_jac_yp else (2, 0, 0))
+        self.JT = solver.matrix(n)
+        self.JX = np.zeros((2, *self.JT.shape) if self._use_jac_yp else (2, 0, 0))
         self.fw, self.iw = solver.work_arrays(n)
         self.wk = np.zeros((N_WORK, n))
         self._out1 = (np.empty(1), np.empty((1, n)), np.empty((1, n)),
@@ -688,7 +688,13 @@ class BDF:
         """Why the last attempt of the failed step was rejected (None if it was not)."""
         code, fs = int(self.st[I_R_CODE]), self.fs
         t, h = fs[F_R_T], fs[F_R_H]
-        label = component_label(int(self.st[I_R_COMP]), self.component_names)
+        comp = int(self.st[I_R_COMP])
+        if code == R_SINGULAR and comp < 0:
+            return (f"the {self.linear_solver.name}'s factors outgrew their storage at "
+                    f"t = {t:.6g} s (code {comp + 1})")
+        if code == R_JAC_NONFINITE and comp < 0:  # entry -1 - comp of a sparse matrix
+            comp = self.linear_solver.column_of_entry(-1 - comp)
+        label = component_label(comp, self.component_names)
         if code == R_ERROR_TEST:
             return f"error test failed at t = {t:.6g} s"
         if code == R_JAC_NONFINITE:
