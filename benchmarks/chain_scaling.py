@@ -4,7 +4,8 @@ joints (models/spatial_chain.py), GGL, rtol = atol = 1e-6, 1 s under gravity, at
 
 Each size is compiled/loaded by a 10 ms run first (reported apart as ``warm_s``), then the
 1 s run is timed ``--repeat`` times and the best wall time kept; ``ms_per_step`` is that
-wall time over the accepted steps. ``ratio_200_25`` is ms per step at N = 200 over N = 25
+wall time over the accepted steps (``cpu_ms_per_step`` the same with the process's CPU
+time, the figure to compare on a loaded machine). ``ratio_200_25`` is ms per step at N = 200 over N = 25
 (linear cost: 8; the target is at most 12).
 
     python -m benchmarks.chain_scaling [--json] [--sizes 25 50 100 200] [--repeat 3]
@@ -31,16 +32,16 @@ def run_size(n_bars, repeat=3, linear_solver="auto", t_end=T_END):
     warm = time.perf_counter() - t0
     best = None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = simulate(system, t_end, dt_out=t_end / 100, **opts)
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         if best is None or wall < best[0]:
-            best = (wall, res)
-    wall, res = best
+            best = (wall, cpu, res)
+    wall, cpu, res = best
     st = res.info["stats"]
     return {"ms_per_step": 1e3 * wall / st["n_steps"], "steps": int(st["n_steps"]),
-            "wall_s": wall, "warm_s": warm, "n_lu": int(st.get("nlu", -1)),
-            "unknowns": int(system.nq + system.nv)}
+            "wall_s": wall, "cpu_s": cpu, "cpu_ms_per_step": 1e3 * cpu / st["n_steps"],
+            "warm_s": warm, "n_lu": int(st["nlu"])}
 
 
 def run(sizes=SIZES, repeat=3, linear_solver="auto"):
