@@ -5,8 +5,8 @@ joints (models/spatial_chain.py), GGL, rtol = atol = 1e-6, 1 s under gravity, at
 Each size is compiled/loaded by a 10 ms run first (reported apart as ``warm_s``), then the
 1 s run is timed ``--repeat`` times and the best wall time kept; ``ms_per_step`` is that
 wall time over the accepted steps (``cpu_ms_per_step`` the same with the process's CPU
-time, the figure to compare on a loaded machine). ``ratio_200_25`` is ms per step at N = 200 over N = 25
-(linear cost: 8; the target is at most 12).
+time, the figure to compare on a loaded machine). ``ratio_200_25`` is ms per step at N = 200
+over N = 25 (linear cost: 8; the target is at most 12).
 
     python -m benchmarks.chain_scaling [--json] [--sizes 25 50 100 200] [--repeat 3]
         [--linear-solver auto|dense|sparse]

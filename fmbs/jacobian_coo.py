@@ -23,8 +23,18 @@ The integrator hands the matrix over as its Fortran-ordered (entries × 1) view 
 import numpy as np
 from numba import njit
 
-from .compiled import (G_FLEX, G_JAC, G_LAYOUT, G_MODEL, G_SCRATCH, G_VARIANT, _g_entry,
-                       _group, _mass_at, residual_jit)
+from .compiled import (
+    G_FLEX,
+    G_JAC,
+    G_LAYOUT,
+    G_MODEL,
+    G_SCRATCH,
+    G_VARIANT,
+    _g_entry,
+    _group,
+    _mass_at,
+    residual_jit,
+)
 from .rotations import quaternion_rate_matrix
 
 

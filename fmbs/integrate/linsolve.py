@@ -45,6 +45,10 @@ class LinearSolver(NamedTuple):
         self.factor.compile(FACTOR_TYPE.signature)
         self.solve.compile(SOLVE_TYPE.signature)
 
+    def takes_entries(self):
+        """Whether the matrix comes as a list of entries (a sparse solver), not n × n."""
+        return False
+
     def matrix(self, n):
         """The storage of an n × n iteration matrix (dense: itself, column-major)."""
         return np.zeros((n, n))

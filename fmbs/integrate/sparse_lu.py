@@ -231,6 +231,9 @@ class SparseLU(LinearSolver):
     """The sparse LU as a `linsolve.LinearSolver`: pattern, slots, order and storage in its
     work arrays; the iteration matrix is its list of entries (1 × entries)."""
 
+    def takes_entries(self):
+        return True
+
     def matrix(self, n):
         self._check(n)
         return np.zeros((1, self.rows.size))
@@ -252,7 +255,8 @@ class SparseLU(LinearSolver):
 def sparse_lu(n, rows, cols, values=None):
     """The sparse LU solver of the n × n matrices whose entries come in the order ``rows``,
     ``cols`` (repeated positions are summed). ``values``: a matrix of the pattern whose
-    factors size the storage (`CAPACITY_FACTOR` times theirs; default all ones)."""
+    factors size the storage (`CAPACITY_FACTOR` times theirs; default, or if it is singular,
+    values drawn in [1, 2])."""
     rows, cols = _check_pattern(n, rows, cols)
     ne = rows.size
     S = sp.csc_matrix((np.ones(ne), (rows, cols)), shape=(n, n))
@@ -264,13 +268,22 @@ def sparse_lu(n, rows, cols, values=None):
     pos_key = np.repeat(np.arange(n), np.diff(ap)) * n + ai
     slot = np.searchsorted(pos_key, key)
     order = column_order(S)
-    vals = np.ones(ne) if values is None else np.asarray(values, dtype=float)
+    generic = np.random.default_rng(0).uniform(1.0, 2.0, ne)
+    vals = generic if values is None else np.asarray(values, dtype=float)
     if vals.shape != (ne,):
         raise ValueError(f"`values` must have {ne} entries, got shape {vals.shape}.")
-    V = sp.csc_matrix((vals, (rows, cols)), shape=(n, n))
-    lu = spl.splu(V[:, order], permc_spec="NATURAL",
-                  diag_pivot_thresh=DIAGONAL_PIVOT_THRESHOLD)
-    cap = CAPACITY_FACTOR * (lu.L.nnz + lu.U.nnz) + 4 * n
+    cap = None
+    for v in (vals, generic):      # a singular matrix: generic values on its pattern
+        try:
+            lu = spl.splu(sp.csc_matrix((v, (rows, cols)), shape=(n, n))[:, order],
+                          permc_spec="NATURAL", diag_pivot_thresh=DIAGONAL_PIVOT_THRESHOLD)
+        except RuntimeError:
+            continue
+        cap = CAPACITY_FACTOR * (lu.L.nnz + lu.U.nnz) + 4 * n
+        break
+    if cap is None:
+        raise ValueError(f"the pattern of the {n} × {n} matrix is structurally singular "
+                         f"(no nonsingular matrix has it).")
     iw = np.zeros(H + ne + 3 * (n + 1) + ai.size + 2 * n + 2 * cap + 3 * n, np.int32)
     iw[:H] = n, ne, ai.size, cap, cap
     o = H

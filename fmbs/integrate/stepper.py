@@ -386,6 +386,10 @@ class BDF:
         if min_step >= max_step:
             raise ValueError("`min_step` must be smaller than `max_step`.")
         solver = validate_linear_solver(linear_solver)
+        if jac is None and solver.takes_entries():
+            raise ValueError(f"`linear_solver` {solver.name!r} takes the iteration matrix as "
+                             f"its list of entries: it needs `jac` giving them "
+                             f"(fmbs/jacobian_coo.py), not finite differences.")
         self.n = n
         self.linear_solver = solver
 

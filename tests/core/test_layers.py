@@ -44,7 +44,7 @@ LAYER = {
     "fmbs.system": 3,
     # 2 compiled: the fused kernels of a System (attributes only, no System import), the DAE
     #   residual they fill, and the first run's compilation in a second process
-    "fmbs.compiled": 2, "fmbs.dae_residual": 2, "fmbs.warmup": 2,
+    "fmbs.compiled": 2, "fmbs.dae_residual": 2, "fmbs.warmup": 2, "fmbs.jacobian_coo": 2,
     # 1 elements: body kernels, joints, force families, flexible bodies, assembly
     "fmbs.bodies": 1, "fmbs.assembly": 1,
     "fmbs.joints": 1, "fmbs.joints.library": 1, "fmbs.joints.primitives": 1,

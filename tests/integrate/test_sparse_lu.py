@@ -1,6 +1,6 @@
 """The sparse LU of the seam (sparse_lu.py) against LAPACK (numpy.linalg.solve) on sparse
-saddle-point matrices, its fill against SuperLU's in the same column order, and a BDF run
-through it as accurate as through the dense LU."""
+saddle-point matrices given as entry lists with repeated positions, its fill against SuperLU's
+on the same pivot sequence, and its error reports."""
 
 import numpy as np
 import pytest
@@ -8,7 +8,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 
 from fmbs.integrate import solve_dae_jit
-from fmbs.integrate.sparse_lu import _layout, column_order, sparse_lu
+from fmbs.integrate.sparse_lu import _offsets, sparse_lu
 from tests.integrate.test_linsolve import initial_ggl
 from tests.integrate.test_solve_dae_jit import fun_ggl
 
@@ -28,69 +28,81 @@ def saddle(n, m, seed):
     return np.block([[K, C.T], [C, np.zeros((m, m))]])
 
 
-def factor_and_solve(J, order, b):
+def entries(J, seed=0):
+    """J's nonzeros as an entry list, each split into two entries of one position (the sum
+    is J) in a shuffled order, as jacobian_coo.py emits repeated positions."""
+    r, c = np.nonzero(J)
+    v = J[r, c]
+    w = np.random.default_rng(seed).uniform(0.2, 0.8, v.size)
+    rows, cols, vals = np.r_[r, r], np.r_[c, c], np.r_[w * v, (1 - w) * v]
+    p = np.random.default_rng(seed + 1).permutation(rows.size)
+    return rows[p], cols[p], vals[p]
+
+
+def factor_and_solve(J, b):
     n = J.shape[0]
-    solver = sparse_lu(order)
-    A = np.ascontiguousarray(J.T)       # the seam's storage: column-major J
+    rows, cols, vals = entries(J)
+    solver = sparse_lu(n, rows, cols, vals)
+    A = solver.matrix(n)
+    A[0] = vals
     fw, iw = solver.work_arrays(n)
     info = solver.factor(A, fw, iw)
     x = b.copy()
     if info == 0:
         solver.solve(A, fw, iw, x)
-    _, lp, up, _, _ = _layout(n)
-    return info, x, int(iw[lp + n] + iw[up + n] + n)
+    o = _offsets(iw)
+    return info, x, int(iw[o[10] + n] + iw[o[11] + n] - n), iw[o[9]:o[9] + n], solver.order
 
 
 @pytest.mark.parametrize("n, m", [(1, 0), (12, 3), (150, 30)])
 def test_sparse_lu_against_lapack(n, m):
     # LAPACK's LU with partial pivoting (numpy.linalg.solve) on the same matrix: the relative
-    # residual of both is at the rounding of the condition number (tolerance: 1e3 eps cond).
+    # error of ours is at the rounding of the condition number (tolerance: 1e3 eps cond).
     J = saddle(n, m, n) if n > 1 else np.array([[3.0]])
     b = np.random.default_rng(1).standard_normal(n + m)
     x_ref = np.linalg.solve(J, b)
-    cond = np.linalg.cond(J)
-    for order in (None, column_order(J)):
-        info, x, _ = factor_and_solve(J, order, b)
-        assert info == 0
-        err = np.linalg.norm(x - x_ref) / np.linalg.norm(x_ref)
-        assert err < 1e3 * np.finfo(float).eps * cond
+    info, x, _, _, _ = factor_and_solve(J, b)
+    assert info == 0
+    err = np.linalg.norm(x - x_ref) / np.linalg.norm(x_ref)
+    assert err < 1e3 * np.finfo(float).eps * np.linalg.cond(J)
 
 
-def test_fill_is_superlus_in_the_colamd_order():
-    # SuperLU (scipy's splu, COLAMD, partial pivoting with diagonal preference) keeps the fill
-    # of the order; ours in the same order within 20 % of its nonzeros (the pivots may differ).
+def test_fill_is_superlus_on_the_same_pivots():
+    # SuperLU (scipy's splu) without pivoting on the rows and columns in our pivot sequence
+    # has the fill of that sequence: ours (Gilbert-Peierls' symbolic reach) within 1 % of it
+    # (SuperLU's supernodes may store a few more), and far from the dense inverse.
     J = saddle(150, 30, 5)
-    lu = spl.splu(sp.csc_matrix(J), permc_spec="COLAMD", diag_pivot_thresh=0.1)
-    _, _, nnz = factor_and_solve(J, column_order(J), np.ones(180))
+    _, _, nnz, pinv, order = factor_and_solve(J, np.ones(180))
+    P = sp.csc_matrix(J)[np.argsort(pinv)][:, order]
+    lu = spl.splu(sp.csc_matrix(P), permc_spec="NATURAL", diag_pivot_thresh=0.0,
+                  options=dict(SymmetricMode=True))
     superlu = lu.L.nnz + lu.U.nnz - 180      # SuperLU stores L's unit diagonal
-    assert nnz < 1.2 * superlu
-    assert nnz < 0.5 * np.count_nonzero(np.linalg.inv(J))   # far from dense
+    assert abs(nnz - superlu) <= 0.01 * superlu
+    assert nnz < 0.5 * np.count_nonzero(np.linalg.inv(J))
 
 
 def test_singular_column_is_reported():
     J = np.array([[1.0, 2.0, 0.0], [2.0, 4.0, 0.0], [0.0, 0.0, 1.0]])   # rank 2
-    info, _, _ = factor_and_solve(J, None, np.ones(3))
-    assert info == 2        # the second column has no nonzero pivot left
+    info, _, _, _, order = factor_and_solve(J, np.ones(3))
+    assert info in (1, 2)       # the second of columns 0, 1 has no nonzero pivot left
+    assert list(order).index(info - 1) > list(order).index(1 - (info - 1))
 
 
-def test_bad_order():
-    with pytest.raises(ValueError, match="permutation"):
-        sparse_lu([0, 0, 1])
-    with pytest.raises(ValueError, match="column order has 3 entries"):
-        sparse_lu([0, 2, 1]).work_arrays(4)
+def test_bad_input():
+    with pytest.raises(ValueError, match="one length"):
+        sparse_lu(3, [0, 1], [0])
+    with pytest.raises(ValueError, match=r"lie in 0\.\.2"):
+        sparse_lu(3, [0, 3], [0, 1])
+    with pytest.raises(ValueError, match="made for 3 unknowns"):
+        sparse_lu(3, [0, 1, 2], [0, 1, 2]).work_arrays(4)
+    with pytest.raises(ValueError, match="`values` must have 3 entries"):
+        sparse_lu(3, [0, 1, 2], [0, 1, 2], np.ones(2))
 
 
-def test_bdf_run_through_the_sparse_lu_is_as_accurate_as_the_dense_one():
-    # The GGL pendulum (index-2 scaling, error-test failures) against a run at rtol 1e-12:
-    # the solves differ from LAPACK's in the last bits, which moves the step sequence after
-    # ~15 steps (measured), so not the steps but the accuracy is compared: the error at t = 2 s
-    # within 10 rtol for both (measured 3.3 / 2.8 rtol at 1e-6, 1.8 / 3.0 rtol at 1e-7).
+def test_sparse_lu_needs_a_jacobian():
+    # finite differences fill an n × n matrix: the sparse LU's entry list needs `jac`
     z0, zp0 = initial_ggl()
-    opts = dict(args=np.array([9.81]), index2=np.array([False] * 4 + [True] * 2))
-    ref = solve_dae_jit(fun_ggl, (0.0, 2.0), z0, zp0, rtol=1e-12, atol=1e-14, **opts)
-    for rtol in (1e-6, 1e-7):
-        for solver in (None, sparse_lu()):
-            r = solve_dae_jit(fun_ggl, (0.0, 2.0), z0, zp0, rtol=rtol, atol=1e-2 * rtol,
-                              linear_solver=solver, **opts)
-            assert r.success and r.stats["n_error_test_failures"] > 0
-            assert np.abs(r.y[-1, :4] - ref.y[-1, :4]).max() < 10 * rtol
+    solver = sparse_lu(6, np.arange(6), np.arange(6))
+    with pytest.raises(ValueError, match="needs `jac`"):
+        solve_dae_jit(fun_ggl, (0.0, 1.0), z0, zp0, args=np.array([9.81]),
+                      linear_solver=solver)
