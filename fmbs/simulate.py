@@ -26,8 +26,8 @@ from .recording import Recording
 from .switching import Switches
 
 LINEAR_SOLVERS = ("auto", "dense", "sparse")
-#: ``linear_solver="auto"`` is "sparse" from this many DAE unknowns on. Measured (GGL spatial
-#: chain, ms per step dense / sparse): see `_linear_algebra`.
+#: ``linear_solver="auto"`` is "sparse" from this many DAE unknowns on (the crossover measured
+#: on the spatial chain, see ``simulate``'s ``linear_solver``).
 SPARSE_FROM = 400
 
 
@@ -143,12 +143,15 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
         Measured: 3.3x faster on the ICE-1 coach at 300 km/h (benchmarks/wheelrail_speed.py),
         not faster on the spatial chain and Andrews' squeezer (small systems whose Jacobian
         is cheap and goes stale fast); hence off by default.
-    linear_solver : "dense" (LAPACK's LU) or "sparse": the sparse LU of integrate/sparse_lu.py
-        in the COLAMD column order of the iteration matrix's pattern at the start (the same
-        solution to rounding). Measured on the ICE-1 coach's matrices (438 unknowns, 6 500
-        nonzeros, 13 000 in the LU): factor 1.1 ms against 3.5 ms, solve 44 against 65 us
-        alone, yet its 0.25 s run took 2.7 s CPU against 2.3 s (not explained yet), so
-        "dense" stays the default.
+    linear_solver : "auto" (default), "dense" or "sparse". "dense": LAPACK's LU of the dense
+        iteration matrix (compiled.jacobian_jit); "sparse": the matrix as a list of entries
+        (jacobian_coo.py) and the sparse LU of integrate/sparse_lu.py, in a minimum-degree
+        order of its pattern at the start; equal matrices, the same solution to rounding, and
+        O(entries) work per matrix and solve instead of O(n³) and O(n²). "auto": "sparse" from
+        `SPARSE_FROM` = 400 DAE unknowns on. Measured on the GGL spatial chain (20 unknowns
+        a bar), 1 s, CPU seconds dense / sparse: 0.21 / 0.26 at 10 bars, 0.40 / 0.42 at 15,
+        0.47 / 0.47 at 20, 0.83 / 0.60 at 25; at 200 bars 414 s / 19 s wall on a loaded
+        machine (sparse: 4.6 s CPU).
     events : ``fmbs.Event(fun, terminal=False, direction=0)`` objects with
         ``fun(t, q, v, lam) -> float``; zero crossings are located on the dense output and
         listed in ``results.info["events"]`` (a terminal one ends the run there).

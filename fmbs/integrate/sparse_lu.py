@@ -16,9 +16,11 @@ proportional to the arithmetic (Gilbert & Peierls' theorem), not to n², and a s
 O(nnz(L + U)); the algorithm is T. Davis's ``cs_lu`` / ``cs_spsolve`` / ``cs_reach`` [3]_.
 
 The column order is SuperLU's minimum degree on the pattern of ``A^T + A`` (scipy's
-``permc_spec="MMD_AT_PLUS_A"``), which suits the diagonal pivots of the structurally
-symmetric multibody matrix: measured on the 200-bar spatial chain (4 000 unknowns),
-nnz(L + U) = 62 000 against 98 000 with COLAMD.
+``permc_spec="MMD_AT_PLUS_A"``), which suits the nearly symmetric pattern of the multibody
+matrix: measured with SuperLU on the 200-bar spatial chain's matrix at rest (4 000
+unknowns, 114 927 entries), nnz(L + U) = 92 666 in this order against 138 119 in COLAMD's
+and 1 435 714 in the natural one. Ours stores the structural fill (entries zero at rest
+included): 183 360 there, 22 225 for 25 bars (ratio 8.3 for 8 times the bodies).
 
 References
 ----------
