@@ -45,6 +45,7 @@ def run_size(n_bars, repeat=3, linear_solver="auto", t_end=T_END):
 
 
 def run(sizes=SIZES, repeat=3, linear_solver="auto"):
+    """The figures of every size, and ``ratio_200_25``."""
     out = {str(n): run_size(n, repeat, linear_solver) for n in sizes}
     if "25" in out and "200" in out:
         out["ratio_200_25"] = out["200"]["ms_per_step"] / out["25"]["ms_per_step"]

@@ -10,6 +10,11 @@ the loop or recompiling it:
   ``k > 0`` when the pivot of column ``k - 1`` is exactly zero (singular matrix).
 - ``solve(A, fw, iw, b)``: overwrite ``b`` with ``J^-1 b``, from the factors.
 
+A solver whose ``takes_entries()`` is true (the sparse LU, sparse_lu.py) takes ``J`` instead as
+the (1 × entries) list of values that the integrator's ``jac`` emits in a fixed order
+(fmbs/jacobian_coo.py); ``matrix(n)`` is the storage the integrator allocates either way, and
+``factor`` may also return a negative code (its own failure, e.g. storage exhausted).
+
 `DENSE_LU` is LAPACK's LU with partial pivoting (``dgetrf``/``dgetrs``, the routines behind
 ``scipy.linalg.lu_factor``/``lu_solve``). `REFERENCE` keeps a copy of ``J`` and solves each
 right-hand side with ``numpy.linalg.solve`` (a check of the seam; an exactly singular
