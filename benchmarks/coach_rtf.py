@@ -39,8 +39,9 @@ import numpy as np
 from benchmarks import wheelrail_speed
 from fmbs import compiled
 from fmbs.formulations import MultibodyDAE
-from fmbs.integrate import bdf, sparse_lu
+from fmbs.integrate import bdf
 from fmbs.integrate.stepper import BDF
+from fmbs.simulate import linear_algebra
 
 SIM_S = 10.0
 
@@ -79,11 +80,10 @@ def windows(t_end=SIM_S, width=0.5, linear_solver="dense"):
     dae = MultibodyDAE(system, "ggl")
     y0, yp0 = dae.initial_values(q0, None, 0.0)
     names = [_group(n) for n in dae.component_names()]
-    solver = None if linear_solver == "dense" else sparse_lu.sparse_lu(
-        wheelrail_speed.pattern_order(dae, y0, yp0))
+    solver, jac, jac_yp = linear_algebra(linear_solver, dae, 0.0, y0, yp0, True)
     bdf_ = BDF(compiled.residual_jit, 0.0, y0, yp0, t_end, rtol=1e-5,
-               atol=dae.absolute_tolerances(1e-7, y0), jac=compiled.jacobian_jit,
-               jac_yp=compiled.jacobian_yp_jit, error_scale=dae.error_scale(),
+               atol=dae.absolute_tolerances(1e-7, y0), jac=jac,
+               jac_yp=jac_yp, error_scale=dae.error_scale(),
                index2=dae.index2_mask(), jitted=True, args=dae.args, linear_solver=solver)
     n = y0.size
     buf = (np.empty(1), np.empty((1, n)), np.empty((1, n)),

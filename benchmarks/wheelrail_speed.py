@@ -37,7 +37,8 @@ import numpy as np
 import fmbs
 from fmbs import compiled
 from fmbs.formulations import MultibodyDAE
-from fmbs.integrate import linsolve, sparse_lu
+from fmbs.integrate import linsolve
+from fmbs.simulate import linear_algebra
 from models import bogie_on_track, ice1_coach
 from wheelrail import irregularities as ir
 
@@ -77,16 +78,6 @@ def _best_us(f, n, *args):
     return 1e6 * best
 
 
-def pattern_order(dae, y, yp):
-    """The sparse LU's column order of ``dae``'s iteration matrix at (0, y, yp), as
-    ``fmbs.simulate(linear_solver="sparse")`` makes it."""
-    n = y.size
-    J, B = np.zeros((n, n)), np.zeros((n, n))
-    compiled.jacobian_jit(0.0, y, yp, 1.0, dae.args, J.T)
-    compiled.jacobian_yp_jit(0.0, y, yp, 1.0, dae.args, B.T)
-    return sparse_lu.column_order((J != 0) | (B != 0))
-
-
 def kernel_costs(system, q0, linear_solver="dense"):
     """Cost [µs] of one residual, one iteration matrix (``jacobian_jit``), one dF/dy'
     (``jacobian_yp_jit``), one LU and one solve with it (``linear_solver``: "dense" or
@@ -94,13 +85,13 @@ def kernel_costs(system, q0, linear_solver="dense"):
     dae = MultibodyDAE(system, OPTIONS["formulation"])
     y, yp = dae.initial_values(q0, None, 0.0)
     n = y.size
-    out, J = np.zeros(n), np.zeros((n, n))
+    solver, jac_kernel, jyp_kernel = linear_algebra(linear_solver, dae, 0.0, y, yp, True)
+    solver = linsolve.DENSE_LU if solver is None else solver
+    out, J = np.zeros(n), solver.matrix(n)
     res = compiled.entry_point(compiled.residual_jit, 0.0, y, yp, dae.args, out)
-    jac = compiled.entry_point(compiled.jacobian_jit, 0.0, y, yp, 1.0, dae.args, J.T)
-    jyp = compiled.entry_point(compiled.jacobian_yp_jit, 0.0, y, yp, 1.0, dae.args, J.T)
+    jac = compiled.entry_point(jac_kernel, 0.0, y, yp, 1.0, dae.args, J.T)
+    jyp = compiled.entry_point(jyp_kernel, 0.0, y, yp, 1.0, dae.args, J.T)
     jac(0.0, y, yp, 1e4, dae.args, J.T)
-    solver = (linsolve.DENSE_LU if linear_solver == "dense"
-              else sparse_lu.sparse_lu(pattern_order(dae, y, yp)))
     fw, iw = solver.work_arrays(n)
     A = J.copy()
     b = np.ones(n)
@@ -169,7 +160,8 @@ def main(argv=None):
     parser.add_argument("--save", default=None, help="npz of wheel loads and displacements")
     parser.add_argument("--no-keep-jacobian", action="store_true",
                         help="a new Jacobian at every change of h (simulate's default)")
-    parser.add_argument("--linear-solver", default="dense", choices=("dense", "sparse"))
+    parser.add_argument("--linear-solver", default="dense",
+                        choices=("auto", "dense", "sparse"))
     a = parser.parse_args(argv)
     res = run(a.case, a.t_end, a.repeat, a.save, not a.no_keep_jacobian, a.linear_solver)
     if a.json:

@@ -12,7 +12,7 @@ A model script defines ``build_model() -> fmbs.Model`` (given ``t_end`` [s] if i
 that argument, e.g. to lay out a track long enough) and may define a dict ``SIMULATION`` with
 defaults for ``t_end``, ``formulation``, ``rtol``, ``atol``, ``atol_v``, ``dt_out``, ``statics``,
 ``keep_jacobian`` (``fmbs.simulate``'s option: wheel–rail models run 3x faster with it),
-``linear_solver`` ("dense" or "sparse", ``fmbs.simulate``'s option) and ``plot`` (panels
+``linear_solver`` ("auto", "dense" or "sparse", ``fmbs.simulate``'s option) and ``plot`` (panels
 of channels: a name, ``"name:component"`` or a list of those drawn together).
 Every option is checked before anything is built or written. A run streams to
 ``<out>/<model>.running.h5`` and, when finished, replaces ``<out>/<model>.h5`` and its PNG; a

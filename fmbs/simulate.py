@@ -28,7 +28,7 @@ from .switching import Switches
 LINEAR_SOLVERS = ("auto", "dense", "sparse")
 #: ``linear_solver="auto"`` is "sparse" from this many DAE unknowns on (the crossover measured
 #: on the spatial chain, see ``simulate``'s ``linear_solver``).
-SPARSE_FROM = 400
+SPARSE_FROM = 500
 
 
 class SimulationError(RuntimeError):
@@ -148,10 +148,12 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
         (jacobian_coo.py) and the sparse LU of integrate/sparse_lu.py, in a minimum-degree
         order of its pattern at the start; equal matrices, the same solution to rounding, and
         O(entries) work per matrix and solve instead of O(n³) and O(n²). "auto": "sparse" from
-        `SPARSE_FROM` = 400 DAE unknowns on. Measured on the GGL spatial chain (20 unknowns
+        `SPARSE_FROM` = 500 DAE unknowns on. Measured on the GGL spatial chain (20 unknowns
         a bar), 1 s, CPU seconds dense / sparse: 0.21 / 0.26 at 10 bars, 0.40 / 0.42 at 15,
         0.47 / 0.47 at 20, 0.83 / 0.60 at 25; at 200 bars 414 s / 19 s wall on a loaded
-        machine (sparse: 4.6 s CPU).
+        machine (sparse: 4.6 s CPU). The ICE-1 coach (438 unknowns, 6 % of the entries):
+        0.25 s in 1.24 s dense, 1.28 s sparse (benchmarks/wheelrail_speed.py), so it stays
+        dense.
     events : ``fmbs.Event(fun, terminal=False, direction=0)`` objects with
         ``fun(t, q, v, lam) -> float``; zero crossings are located on the dense output and
         listed in ``results.info["events"]`` (a terminal one ends the run there).
@@ -266,7 +268,7 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, atol
         else:
             # residual, Jacobian and projection are the fused kernels of compiled.py, the BDF
             # is integrate/bdf.py; the user's Python events are evaluated after every step
-            solver, jac, jac_yp = _linear_algebra(linear_solver, dae, t0, y0, yp0,
+            solver, jac, jac_yp = linear_algebra(linear_solver, dae, t0, y0, yp0,
                                                   keep_jacobian)
             sol = solve_dae_jit(kernels.residual_jit, (t0, t_end), y0, yp0, args=dae.args,
                                 jac=jac, jac_yp=jac_yp, linear_solver=solver,
@@ -286,7 +288,7 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, atol
     return sol, time.perf_counter() - wall
 
 
-def _linear_algebra(kind, dae, t, y, yp, keep_jacobian):
+def linear_algebra(kind, dae, t, y, yp, keep_jacobian):
     """(linear solver, jac, jac_yp) of the BDF for ``linear_solver=kind``: the dense LU (None)
     with the dense iteration matrix of compiled.py, or the sparse LU (integrate/sparse_lu.py)
     of the entry list of jacobian_coo.py, its pattern and order taken at (t, y, yp)."""
@@ -389,7 +391,7 @@ def _integrate_switched(switches, system, formulation, dae_options, t0, t_end, q
                       max_order=options["max_order"], first_step=options["first_step"],
                       component_names=dae.component_names(), t_eval=seg_eval,
                       callback=callback)
-        solver, jac, jac_yp = _linear_algebra(options["linear_solver"], dae, t, y0, yp0,
+        solver, jac, jac_yp = linear_algebra(options["linear_solver"], dae, t, y0, yp0,
                                               options["keep_jacobian"])
         project = kernels.project_jit if formulation == "index1" else None
         if events:  # the user's Python events, and the switch events with them in Python

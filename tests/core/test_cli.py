@@ -144,8 +144,8 @@ def test_bad_simulation_dict_names_the_script(tmp_path, capsys):
     bad = script(tmp_path, PENDULUM.replace("dt_out=0.01", "dt_out=0.01, linear_solver='lu'"))
     assert fmbs_cli("run", bad, "--out", tmp_path / "out") == 1
     (line,) = stderr_lines(capsys.readouterr())
-    assert (f"SIMULATION['linear_solver'] in {bad}: must be one of ('dense', 'sparse'), got "
-            "'lu'.") in line
+    assert (f"SIMULATION['linear_solver'] in {bad}: must be one of ('auto', 'dense', "
+            "'sparse'), got 'lu'.") in line
     assert not (tmp_path / "out").exists()
 
 

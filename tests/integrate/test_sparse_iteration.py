@@ -10,7 +10,7 @@ from fmbs import compiled as kernels
 from fmbs.formulations import MultibodyDAE
 from fmbs.integrate.sparse_lu import _offsets
 from fmbs.jacobian_coo import coo_pattern, jacobian_coo_jit, jacobian_yp_coo_jit
-from fmbs.simulate import SPARSE_FROM, _linear_algebra, simulate
+from fmbs.simulate import SPARSE_FROM, linear_algebra, simulate
 from models import carbody_beam, spatial_chain, wheelset_on_flexible_track
 
 
@@ -84,7 +84,7 @@ def factors(n_bars):
     system = spatial_chain.build_model(n_bars).finalize()
     dae = MultibodyDAE(system, "ggl")
     y, yp = moving_state(dae, 1)
-    solver, jac, _ = _linear_algebra("sparse", dae, 0.0, y, yp, False)
+    solver, jac, _ = linear_algebra("sparse", dae, 0.0, y, yp, False)
     A = np.zeros((1, solver.rows.size))
     jac(0.0, y, yp, 300.0, dae.args, A.T)
     fw, iw = solver.work_arrays(y.size)
@@ -112,6 +112,6 @@ def test_auto_selects_by_size():
         dae = MultibodyDAE(spatial_chain.build_model(n_bars).finalize(), "ggl")
         y, yp = dae.initial_values(None, None, 0.0)
         assert (y.size >= SPARSE_FROM) == (kind == "sparse")
-        solver, jac, _ = _linear_algebra("auto", dae, 0.0, y, yp, False)
+        solver, jac, _ = linear_algebra("auto", dae, 0.0, y, yp, False)
         assert (solver is None) == (kind == "dense")
         assert jac is (kernels.jacobian_jit if kind == "dense" else jacobian_coo_jit)
