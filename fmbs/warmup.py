@@ -26,8 +26,8 @@ import sys
 import threading
 from pathlib import Path
 
-from . import compiled
-from .integrate import stepper
+from . import compiled, jacobian_coo
+from .integrate import linsolve, sparse_lu, stepper
 
 #: compile time of the first run of the demo job on the reference machine (2 cores), s
 EXPECTED_FIRST_RUN_S = 50
@@ -52,7 +52,12 @@ def _solver_kernels():
     others = [(compiled.project_jit, project_t.signature.args),
               (compiled.jacobian_yp_jit, jac_t.signature.args),  # simulate(keep_jacobian=)
               (compiled.switch_watch_jit, watch_t.signature.args),
-              (compiled.evaluate_system, (types.float64, vec, vec, vec, args_t))]
+              (compiled.evaluate_system, (types.float64, vec, vec, vec, args_t)),
+              # simulate(linear_solver="sparse"), "auto" from SPARSE_FROM unknowns
+              (jacobian_coo.jacobian_coo_jit, jac_t.signature.args),
+              (jacobian_coo.jacobian_yp_coo_jit, jac_t.signature.args),
+              (sparse_lu.sparse_factor, linsolve.FACTOR_TYPE.signature.args),
+              (sparse_lu.sparse_solve, linsolve.SOLVE_TYPE.signature.args)]
     return args_t, needed, others
 
 
