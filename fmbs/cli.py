@@ -15,7 +15,7 @@ A model script defines ``build_model() -> fmbs.Model`` (given ``t_end`` [s] if i
 that argument, e.g. to lay out a track long enough) and may define a dict ``SIMULATION`` with
 defaults for ``t_end``, ``formulation``, ``rtol``, ``atol``, ``atol_v``, ``dt_out``, ``statics``,
 ``keep_jacobian`` (``fmbs.simulate``'s option: wheel–rail models run 3x faster with it),
-``linear_solver`` ("dense" or "sparse", ``fmbs.simulate``'s option) and ``plot`` (panels
+``linear_solver`` ("auto", "dense" or "sparse", ``fmbs.simulate``'s option) and ``plot`` (panels
 of channels: a name, ``"name:component"`` or a list of those drawn together).
 Every option is checked before anything is built or written. A run streams to
 ``<out>/<model>.running.h5`` and, when finished, replaces ``<out>/<model>.h5`` and its PNG; a
@@ -114,7 +114,7 @@ def run_config(module, args):
     for key in ("statics", "keep_jacobian"):
         if not isinstance(config.get(key, False), bool):
             raise CliError(f"{source[key]}: must be True or False, got {config[key]!r}.")
-    if config.get("linear_solver", "dense") not in LINEAR_SOLVERS:
+    if config.get("linear_solver", "auto") not in LINEAR_SOLVERS:
         raise CliError(f"{source['linear_solver']}: must be one of {LINEAR_SOLVERS}, got "
                        f"{config['linear_solver']!r}.")
     if config.get("plot") is not None:
@@ -179,7 +179,7 @@ def run(args):
                        rtol=config["rtol"], atol=config["atol"], atol_v=config["atol_v"],
                        dt_out=config["dt_out"],
                        keep_jacobian=config.get("keep_jacobian", False),
-                       linear_solver=config.get("linear_solver", "dense"), q0=q0, out=h5,
+                       linear_solver=config.get("linear_solver", "auto"), q0=q0, out=h5,
                        progress=True)
     except SimulationError as exc:
         print(f"fmbs: {exc}\nfmbs: the {len(exc.results)} output points up to the failure are "

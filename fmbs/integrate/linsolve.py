@@ -10,6 +10,11 @@ the loop or recompiling it:
   ``k > 0`` when the pivot of column ``k - 1`` is exactly zero (singular matrix).
 - ``solve(A, fw, iw, b)``: overwrite ``b`` with ``J^-1 b``, from the factors.
 
+A solver whose ``takes_entries()`` is true (the sparse LU, sparse_lu.py) takes ``J`` instead as
+the (1 × entries) list of values that the integrator's ``jac`` emits in a fixed order
+(fmbs/jacobian_coo.py); ``matrix(n)`` is the storage the integrator allocates either way, and
+``factor`` may also return a negative code (its own failure, e.g. storage exhausted).
+
 `DENSE_LU` is LAPACK's LU with partial pivoting (``dgetrf``/``dgetrs``, the routines behind
 ``scipy.linalg.lu_factor``/``lu_solve``). `REFERENCE` keeps a copy of ``J`` and solves each
 right-hand side with ``numpy.linalg.solve`` (a check of the seam; an exactly singular
@@ -44,6 +49,14 @@ class LinearSolver(NamedTuple):
         """Compile the pair for its first-class types (cached on disk)."""
         self.factor.compile(FACTOR_TYPE.signature)
         self.solve.compile(SOLVE_TYPE.signature)
+
+    def takes_entries(self):
+        """Whether the matrix comes as a list of entries (a sparse solver), not n × n."""
+        return False
+
+    def matrix(self, n):
+        """The storage of an n × n iteration matrix (dense: itself, column-major)."""
+        return np.zeros((n, n))
 
     def work_arrays(self, n):
         """Float and int32 work arrays for an n × n matrix."""
