@@ -420,17 +420,34 @@ def plot_runs(elastomer_runs, bearing_runs, out=OUT):
 
 # ---------------------------------------------------------------- report
 
-def run(*, short=False, rerun=False, track="flexible", out=OUT, plots=True, available=False):
-    """Every case (run or reused; ``available``: only the finished files, none run) and the
-    comparison as a JSON-ready dict."""
+def load_cases(*, short=False, rerun=False, track="flexible", out=OUT, available=False):
+    """({adaptation: {scenario: Results}}, stale case names): every case run or reused
+    (:func:`run_case`), or with ``available`` the files as they are, none run, and the names
+    of those whose key is not the current one."""
     runs = {a: {} for a in ice1_coach.ADAPTATIONS}
+    stale = []
     for a in ice1_coach.ADAPTATIONS:
         for k in SCENARIOS:
             path = case_path(a, k, short=short, track=track, out=out)
-            if available and not path.exists():
+            if available:   # the files as they are, none run; a file of another key is named
+                if not path.exists():
+                    continue
+                key_file = path.with_suffix(".key")
+                if (not key_file.exists() or key_file.read_text().strip()
+                        != case_key(a, k, short=short, track=track)):
+                    stale.append(f"{a}_s{k}")
+                runs[a][k] = fmbs.Results.load(path)
                 continue
             runs[a][k] = fmbs.Results.load(run_case(a, k, short=short, track=track,
                                                     rerun=rerun, out=out))
+    return runs, stale
+
+
+def run(*, short=False, rerun=False, track="flexible", out=OUT, plots=True, available=False):
+    """Every case (run or reused; ``available``: only the finished files, none run) and the
+    comparison as a JSON-ready dict."""
+    runs, stale = load_cases(short=short, rerun=rerun, track=track, out=out,
+                             available=available)
     scen = {k: ice1_coach.scenario(k, short=short) for k in SCENARIOS}
     ended = {f"{a}_s{k}": ended_early(runs[a][k], scen[k].t_end) for a in runs
              for k in sorted(runs[a]) if ended_early(runs[a][k], scen[k].t_end)}
@@ -453,6 +470,7 @@ def run(*, short=False, rerun=False, track="flexible", out=OUT, plots=True, avai
          "rtf": {a: run_speed(runs[a][3]) for a in ice1_coach.ADAPTATIONS if 3 in runs[a]},
          "track": track, "short": short, "t_skip_s": T_SKIP,
          "cases": {a: sorted(runs[a]) for a in runs}, "ended_early": ended,
+         "stale_cases": stale,
          "run_checks": {f"{a}_s{k}": run_check(res) for a in runs
                         for k, res in sorted(runs[a].items())},
          "differences": list(DIFFERENCES)}
@@ -469,6 +487,9 @@ def _print(r):
             print(f"WARNING {case}: off the track (max |y| {c['max_lateral_displacement_mm']:.1f}"
                   f" mm, wheel lifted in {100 * c['wheel_lift_fraction']:.1f} % of the samples)"
                   ": its loads are not comparable with the paper's")
+    for case in r["stale_cases"]:
+        print(f"STALE {case}: its run is of another model or setting (key); rerun it with "
+              f"--case {case.replace('_s', ':')}")
     for case, e in r["ended_early"].items():
         print(f"ENDED {case} at {e['t_s']:.3f} of {e['t_end_s']:.1f} s: {e['reason']}; left "
               "out of the tables")
@@ -516,7 +537,7 @@ def main(argv=None):
     p.add_argument("--rerun", action="store_true", help="rerun finished cases")
     p.add_argument("--track", choices=ice1_coach.TRACKS, default="flexible")
     p.add_argument("--available", action="store_true",
-                   help="report the finished cases only, run none")
+                   help="report the finished files as they are (stale ones named), run none")
     p.add_argument("--case", action="append", default=[], metavar="ADAPTATION:K",
                    help="only run these cases (e.g. bearings:1), no report")
     a = p.parse_args(argv)

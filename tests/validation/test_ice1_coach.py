@@ -210,3 +210,22 @@ def test_a_run_ended_by_the_validity_event_is_named_and_kept_out():
     e = val.ended_early(cut, 4.0)
     assert e["wheelset"] == "12" and e["t_s"] == pytest.approx(0.999) and e["t_end_s"] == 4.0
     assert "3 mm" in e["reason"]
+
+
+def test_available_loads_the_files_as_they_are_and_names_the_stale(tmp_path, monkeypatch):
+    """--available runs nothing: a file whose key is not the current one is loaded and named
+    stale, a missing case is left out."""
+    def no_run(*args, **kwargs):
+        raise AssertionError("--available must not run a case")
+
+    monkeypatch.setattr(val, "run_case", no_run)
+    res = fake_results({})
+    current = val.case_path("bearings", 3, out=tmp_path)
+    res.save(current)
+    current.with_suffix(".key").write_text(val.case_key("bearings", 3) + "\n")
+    old = val.case_path("elastomers", 2, out=tmp_path)
+    res.save(old)
+    old.with_suffix(".key").write_text("0123456789abcdef\n")
+    runs, stale = val.load_cases(out=tmp_path, available=True)
+    assert sorted(runs["bearings"]) == [3] and sorted(runs["elastomers"]) == [2]
+    assert stale == ["elastomers_s2"]
