@@ -485,7 +485,7 @@ def _print(r):
     for case, c in r["run_checks"].items():
         if not c["on_track"]:
             print(f"WARNING {case}: off the track (max |y| {c['max_lateral_displacement_mm']:.1f}"
-                  f" mm, wheel lifted in {100 * c['wheel_lift_fraction']:.1f} % of the samples)"
+                  f" mm, wheel lifted in {100 * c['wheel_lift_fraction']:.2g} % of the samples)"
                   ": its loads are not comparable with the paper's")
     for case in r["stale_cases"]:
         print(f"STALE {case}: its run is of another model or setting (key); rerun it with "

@@ -105,3 +105,32 @@ def validity_event(system, element, limit=OFFSET_LIMIT):
         return limit - float(np.nanmax(np.abs(d)))
 
     return fmbs.Event(margin, terminal=True, direction=-1)
+
+
+def run_offsets(system, results, elements=None):
+    """The largest |d_t| [m] over a run (`tangential_offsets` at every output point of
+    ``results``, a run of ``system``) of each elastic contact element named in ``elements``
+    (default: every user force of ``wheelset_contact`` in the system): {element: {"max_m",
+    "t_s", "wheel"}}, to check a run that had no `validity_event` against OFFSET_LIMIT."""
+    from .contact import wheelset_contact
+
+    names = [n for f in system.families if f.family == "user"
+             for n, i in zip(f.names, f.fun_idx) if f.functions[i] is wheelset_contact
+             ] if elements is None else list(elements)
+    x = np.zeros(6)
+    xd = np.zeros(9)
+    out = {}
+    for name in names:
+        _, _, p, mi, mj = _element(system, name)
+        p = np.ascontiguousarray(p, dtype=float)
+        worst = (0.0, float(results.t[0]), None)
+        for i, t in enumerate(results.t):
+            system._kinematics(results.q[i], results.v[i])
+            relative_frame_coordinates(mi, mj, system._mP, system._mA, system._mV, system._mW,
+                                       x, xd)
+            d = np.abs(tangential_offsets(p, t, x, xd))
+            k = int(np.nanargmax(d))
+            if d[k] > worst[0]:
+                worst = (float(d[k]), float(t), ("left", "right")[k])
+        out[name] = {"max_m": worst[0], "t_s": worst[1], "wheel": worst[2]}
+    return out

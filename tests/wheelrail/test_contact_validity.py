@@ -106,3 +106,26 @@ def test_the_event_is_the_margin_to_the_limit():
         OFFSET_LIMIT - (0.46 * np.cos(lam) + 0.75 * np.sin(lam)) * 0.02, abs=2e-5)
     with pytest.raises(ValueError, match="limit"):
         validity_event(s, "contact", limit=-1.0)
+
+
+def test_run_offsets_finds_the_contacts_and_their_largest_offset():
+    """`run_offsets` over a short run of the klingel cone wheelset (started 1 mm off centre):
+    the one wheelset_contact element is found by its function, and its largest |d_t| is the
+    largest of `tangential_offsets` at the output points, below the limit."""
+    import fmbs
+    from fmbs.forces.bushing import relative_frame_coordinates
+    from wheelrail.contact_validity import run_offsets
+
+    params = contact.cone_params(0.05, r0=0.46, e0=0.75, rail_crown_radius=0.3, E=2.1e11,
+                                 nu=0.28, mu=0.4, damping=1e5)
+    s = klingel.wheelset(params, 10.0, 0.001)
+    res = fmbs.simulate(s, 0.02, rtol=1e-6, atol=1e-8, dt_out=0.005)
+    found = run_offsets(s, res)
+    assert list(found) == ["contact"]
+    _, _, p, mi, mj = contact._element(s, "contact")
+    x, xd, best = np.zeros(6), np.zeros(9), 0.0
+    for i, t in enumerate(res.t):
+        s._kinematics(res.q[i], res.v[i])
+        relative_frame_coordinates(mi, mj, s._mP, s._mA, s._mV, s._mW, x, xd)
+        best = max(best, np.abs(tangential_offsets(p, t, x, xd)).max())
+    assert found["contact"]["max_m"] == best and 0 < best < OFFSET_LIMIT
