@@ -43,7 +43,8 @@ from .contact import (
 
 #: |d_t| [m] beyond which `validity_event` ends a run. The coach's finished runs of
 #: validation/ice1_coach.py (ERRI irregularities, curves down to 1500 m) reach 2.3 mm (the
-#: rails' cross-level tilts the wheelset against the table's pose); a wheel lifted by h on
+#: rails' cross-level tilts the wheelset against the table's pose), the locomotive's switch
+#: passage of validation/locomotive_switch.py (quick variant) 1.0 mm; a wheel lifted by h on
 #: the other's contact has |d_t| ≈ 0.36 h (r / 2b + sin δ), so 3 mm is a lift of about 8 mm.
 OFFSET_LIMIT = 3e-3
 
