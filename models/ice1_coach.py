@@ -290,7 +290,7 @@ def _check(adaptation, track, carbody="rigid"):
 
 def build_model(adaptation="bearings", *, scenario_number=3, track="flexible", t_end=None,
                 speed=None, rails=None, track_geometry=None, p=PARAMETERS, table=None,
-                short=False, start=START, carbody="rigid"):
+                short=False, start=START, carbody="rigid", model=None):
     """The coach running along a track at constant speed.
 
     By default the track, speed and irregularities are those of ``scenario(scenario_number)``
@@ -301,7 +301,8 @@ def build_model(adaptation="bearings", *, scenario_number=3, track="flexible", t
     track coordinate ``start`` [m] on the first (straight) section; ``t_end`` [s] lays out
     the track frames (default: the scenario's).
     ``carbody``: "rigid" or "flexible" (:func:`carbody_data`, the model is then named
-    ``ice1_coach_<adaptation>_flexible``)."""
+    ``ice1_coach_<adaptation>_flexible``). ``model``: add the coach to this model (or a view
+    of one that prefixes the names, models/ice1_train.py) instead of a new one."""
     _check(adaptation, track, carbody)
     sc = scenario(scenario_number, short=short)
     tr = sc.track if track_geometry is None else track_geometry
@@ -316,7 +317,8 @@ def build_model(adaptation="bearings", *, scenario_number=3, track="flexible", t
         rails = irregular_rails(tr.length, sc.seed)
     tab = contact_table() if table is None else table
     suffix = "_flexible" if carbody == "flexible" else ""
-    m = fmbs.Model(f"ice1_coach_{adaptation}{suffix}", gravity=(0, 0, -G))
+    m = fmbs.Model(f"ice1_coach_{adaptation}{suffix}", gravity=(0, 0, -G)) if model is None \
+        else model
     body = _carbody(m, carbody, p, start, V)
     for k, xb in ((1, p["bogie_half_distance"]), (2, -p["bogie_half_distance"])):
         _bogie(m, body, k, start + xb, xb, V, p, adaptation, track, tr, t_run, tab, rails)
