@@ -1,0 +1,88 @@
+"""Real-time factor of the 10-car ICE-1 train (issue 18, section 2's last target: a 10-car train
+of the coach model runs 10 s of straight track at 200 km/h; report its real-time factor).
+
+The case is models/ice1_train.py (``--cars`` coaches, 13 vehicle bodies and 8 track-frame
+bodies each, couplers between the carbodies) with the coach's integrator options
+(ice1_coach.SIMULATION: GGL, rtol 1e-5, atol 1e-7, atol_v 1e-5, the Jacobian kept over changes
+of h, output every 10 ms). One run after a 1 ms run that loads the compiled kernels (numba's
+cache; not timed); build and finalize are timed apart from the run. rtf = wall / simulated
+time; ``machine_load`` is the 1-minute load average at the end (2 shared cores here: a load
+of 4 roughly halves the speed).
+
+    python -m benchmarks.train --json [--cars 10] [--sim-s 10] [--solver auto|dense|sparse]
+
+Prints ``{"bodies", "cars", "unknowns", "sim_s", "wall_s", "rtf", "steps", "linear_solver",
+"build_s", "machine_load"}`` and ``bodies_total``, ``rejected``, ``finalize_s``, ``warmup_s``:
+``bodies`` the vehicle's (``bodies_total`` with the track frames), ``unknowns`` the DAE's (q, v,
+the GGL multipliers), ``linear_solver`` the one used ("auto" resolved).
+
+Measured: see the report of the branch train18 (the README's table at merge).
+"""
+
+import argparse
+import json
+import os
+import time
+
+import fmbs
+from fmbs.formulations import MultibodyDAE
+from fmbs.simulate import SPARSE_FROM
+from models import ice1_coach as coach
+from models import ice1_train
+
+SOLVERS = ("auto", "dense", "sparse")
+#: the coach's integrator options (without the run's length and the plots)
+OPTIONS = {k: v for k, v in coach.SIMULATION.items() if k not in ("t_end", "plot")}
+
+
+def unknowns(system):
+    """The DAE's unknowns (positions, velocities, the GGL multipliers), as ``fmbs.simulate``
+    counts them to choose the linear solver."""
+    dae = MultibodyDAE(system, OPTIONS["formulation"])
+    return int(dae.initial_values(system.q0, None, 0.0)[0].size)
+
+
+def run(cars=ice1_train.N_CARS, sim_s=ice1_train.T_END, solver="auto"):
+    """The benchmark's figures (module docstring)."""
+    if solver not in SOLVERS:
+        raise ValueError(f"`solver` must be one of {SOLVERS}, got {solver!r}.")
+    if not sim_s > 0:
+        raise ValueError(f"`sim_s` must be positive [s], got {sim_s!r}.")
+    t0 = time.perf_counter()
+    model = ice1_train.build_model(cars, t_end=sim_s)
+    t1 = time.perf_counter()
+    system = model.finalize()
+    t2 = time.perf_counter()
+    fmbs.simulate(system, 1e-3, **OPTIONS, linear_solver=solver)   # loads the kernels
+    t3 = time.perf_counter()
+    r = fmbs.simulate(system, sim_s, **OPTIONS, linear_solver=solver)
+    wall = time.perf_counter() - t3
+    st = r.info["stats"]
+    n = unknowns(system)
+    used = solver if solver != "auto" else ("sparse" if n >= SPARSE_FROM else "dense")
+    return dict(bodies=len(ice1_train.vehicle_bodies(system)),
+                bodies_total=len(system.body_names), cars=cars, unknowns=n,
+                sim_s=sim_s, wall_s=round(wall, 2), rtf=round(wall / sim_s, 2),
+                steps=int(st["n_steps"]), rejected=int(st["n_rejected"]),
+                linear_solver=used, build_s=round(t1 - t0, 2), finalize_s=round(t2 - t1, 2),
+                warmup_s=round(t3 - t2, 2), machine_load=round(os.getloadavg()[0], 2))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.train", description=__doc__.split(
+        "\n")[0])
+    ap.add_argument("--json", action="store_true", help="print the figures as JSON")
+    ap.add_argument("--cars", type=int, default=ice1_train.N_CARS)
+    ap.add_argument("--sim-s", type=float, default=ice1_train.T_END)
+    ap.add_argument("--solver", choices=SOLVERS, default="auto")
+    a = ap.parse_args(argv)
+    res = run(a.cars, a.sim_s, a.solver)
+    if a.json:
+        print(json.dumps(res))
+    else:
+        for k, v in res.items():
+            print(f"{k:>14}: {v}")
+
+
+if __name__ == "__main__":
+    main()
