@@ -21,8 +21,9 @@ its weight by itself).
 
 Track: straight, long enough for the leading wheelset and the track frames' 0.5 s margin;
 the irregularities (``ice1_coach.irregular_rails``, seed of scenario 2, 200 km/h) are zero up
-to 12 m ahead of the leading car's centre and faded in over the next 30 m, so every car starts
-on perfect rails in static contact.
+to ``IRREGULARITY_LEAD`` ahead of the leading wheelset and faded in over the next 30 m, so every
+car starts on perfect rails in static contact; car k reaches them (k − 1) × 26.4 m later (car
+10 after 4.4 s at 200 km/h).
 
     python -m benchmarks.train --json --cars 10 --sim-s 0.2
 """
@@ -41,6 +42,11 @@ BUFFER_HEIGHT = 1.06       # [m] above rail (UIC 527-1, upper value)
 #: longitudinal stiffness [N/m] and damping [N s/m] of a car-to-car coupler (module docstring)
 COUPLER = (1e6, 1e5)
 SEED = 102                 # the irregularities of ice1_coach.scenario(2)
+#: [m] perfect rails ahead of the leading wheelset at t = 0: 20 samples of the rails' natural
+#: cubic spline (wheelrail.contact), whose ringing ahead of the fade-in decays about 0.27 per
+#: sample, so the leading wheels start in the static contact (1.25 m, the coach's, moves their
+#: loads by 1e-6)
+IRREGULARITY_LEAD = 5.0
 #: the methods of fmbs.Model whose first argument names a new body, element or input
 _ADDERS = ("add_body", "add_flexible_body", "add_revolute", "add_planar", "add_bushing",
            "add_bump_stop", "add_bilinear_damper", "add_motion", "add_user_force",
@@ -118,7 +124,8 @@ def build_model(cars=N_CARS, *, t_end=T_END, speed=SPEED, table=None, irregular=
     lead = x[0] + p["bogie_half_distance"] + p["wheelbase_half"]
     length = lead + V * (t_end + 0.5) + 15.0
     track = Track([Straight(length)])
-    rails = coach.irregular_rails(length, SEED, start=x[0] + 12.0) if irregular else None
+    rails = coach.irregular_rails(length, SEED, start=lead + IRREGULARITY_LEAD) if irregular \
+        else None
     tab = coach.contact_table() if table is None else table
     m = fmbs.Model(f"ice1_train_{cars}", gravity=(0, 0, -coach.G))
     for k, xc in enumerate(x, start=1):
