@@ -12,7 +12,8 @@ of 4 roughly halves the speed).
     python -m benchmarks.train --json [--cars 10] [--sim-s 10] [--solver auto|dense|sparse]
 
 Prints ``{"bodies", "cars", "unknowns", "sim_s", "wall_s", "rtf", "steps", "linear_solver",
-"build_s", "machine_load"}`` and ``bodies_total``, ``rejected``, ``finalize_s``, ``warmup_s``:
+"build_s", "machine_load"}`` and ``bodies_total``, ``rejected``, ``newton_failures``,
+``jacobians``, ``lus`` (the integrator's counters), ``finalize_s``, ``warmup_s``:
 ``bodies`` the vehicle's (``bodies_total`` with the track frames), ``unknowns`` the DAE's (q, v,
 the GGL multipliers), ``linear_solver`` the one used ("auto" resolved).
 
@@ -64,6 +65,8 @@ def run(cars=ice1_train.N_CARS, sim_s=ice1_train.T_END, solver="auto"):
                 bodies_total=len(system.body_names), cars=cars, unknowns=n,
                 sim_s=sim_s, wall_s=round(wall, 2), rtf=round(wall / sim_s, 2),
                 steps=int(st["n_steps"]), rejected=int(st["n_rejected"]),
+                newton_failures=int(st["n_newton_failures"]), jacobians=int(st["njev"]),
+                lus=int(st["nlu"]),
                 linear_solver=used, build_s=round(t1 - t0, 2), finalize_s=round(t2 - t1, 2),
                 warmup_s=round(t3 - t2, 2), machine_load=round(os.getloadavg()[0], 2))
 
