@@ -13,8 +13,8 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), re.S)
 
 
-def test_the_tour_has_its_six_snippets():
-    assert len(BLOCKS) == 6
+def test_the_tour_has_its_seven_snippets():
+    assert len(BLOCKS) == 7
 
 
 @pytest.mark.parametrize("k", range(len(BLOCKS)))
@@ -43,6 +43,11 @@ def test_readme_snippet_runs_as_shown(k, tmp_path, monkeypatch):
         assert Q.sum() == pytest.approx(1500.0 * 9.81, rel=0.05)
     if k == 4:  # 100 cycles of 80 MPa amplitude: D = 100 (80/50)^5 / 1e6
         assert float(printed) == pytest.approx(100 * (80 / 50) ** 5 / 1e6, rel=0.02)
+    if k == 6:  # three cases run once, the second run skips them; one result file each
+        assert namespace["first"].finished == 3 and namespace["first"].failed == 0
+        assert namespace["again"].skipped == 3 and namespace["again"].lost == 0
+        assert len(list((tmp_path / "out" / "chain_study").glob("*.h5"))) == 3
+        assert all(np.isfinite(r["value"]) for r in namespace["rows"])
     if k == 5:  # at the first bending, inertia relief misses the modal inertia: C ≪ D
         # (validation.stress_recovery_beam at 9 Hz in steady state: C/reference = 0.05)
         lines = dict(line.split()[:2] for line in printed.splitlines()[:2])

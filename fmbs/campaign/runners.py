@@ -61,6 +61,8 @@ class Summary:
                 f"run), {self.failed} failed, {self.retried} retried, {self.lost} lost")
         if self.interrupted:
             text += f", {self.pending} not run (interrupted)"
+        if self.scheduler == "nothing to run":
+            return text + "; nothing to run"
         return text + f"; {self.wall_s:.1f} s on {self.scheduler}"
 
 
