@@ -302,11 +302,14 @@ def test_run_demo_model(tmp_path, capsys):
     assert (tmp_path / "ice1_rig.png").stat().st_size > 10_000
 
 
-def test_ctrl_c_stops_cleanly(tmp_path):
-    """SIGINT to a running `python -m fmbs run`: one line, exit code 130, every flushed and
-    buffered point in <model>.interrupted.h5 with status 'interrupted'; the good result of
-    an earlier run is untouched. (Issue 12: a KeyboardInterrupt traceback, 0 points kept at
-    17 %, status left 'running'.)"""
+@pytest.mark.parametrize("sig, cause", [(signal.SIGINT, "KeyboardInterrupt"),
+                                        (signal.SIGTERM, "SIGTERM")])
+def test_ctrl_c_stops_cleanly(tmp_path, sig, cause):
+    """SIGINT (Ctrl-C) or SIGTERM (a batch system's stop, `kill`) to a running `python -m fmbs
+    run`: one line, exit code 130, every flushed and buffered point in
+    <model>.interrupted.h5 with status 'interrupted'; the good result of an earlier run is
+    untouched. (Issue 12: a KeyboardInterrupt traceback, 0 points kept at 17 %, status left
+    'running'; SIGTERM left <model>.running.h5 saying 'running'.)"""
     model = script(tmp_path, PENDULUM)
     out = tmp_path / "out"
     out.mkdir()
@@ -328,7 +331,7 @@ def test_ctrl_c_stops_cleanly(tmp_path):
                     pass
             time.sleep(0.2)
         assert proc.poll() is None, proc.communicate()[1]
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(sig)
         _, err = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
@@ -336,7 +339,7 @@ def test_ctrl_c_stops_cleanly(tmp_path):
     assert proc.returncode == 130, err
     assert "Traceback" not in err
     lines = fmbs_lines(err)
-    assert len(lines) == 1 and "interrupted (KeyboardInterrupt) at t = " in lines[0]
+    assert len(lines) == 1 and f"interrupted ({cause}) at t = " in lines[0]
     res = Results.load(out / "pendulum.interrupted.h5")
     assert lines[0].endswith(f"; {len(res)} output points in {out}/pendulum.interrupted.h5")
     assert res.info["status"] == "interrupted" and res.info["complete"] is True
