@@ -41,6 +41,32 @@ def sigint_deferred():
             previous(*received[0])
 
 
+class Terminated(KeyboardInterrupt):
+    """A run stopped by SIGTERM (`sigterm_stops`); it ends as a Ctrl-C does."""
+
+
+@contextlib.contextmanager
+def sigterm_stops(recording):
+    """While a run goes (in the main thread), SIGTERM — a batch system's stop at its time
+    limit, ``kill`` — ends it as Ctrl-C does, at its next output point: the handler only
+    marks the recording (an exception raised in a signal handler can land in a weakref
+    callback, where Python drops it), and `Recording.store_point` raises `Terminated`; the
+    points so far go to ``<out>.interrupted.h5`` with status "interrupted". The earlier
+    handler is put back after the run."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def mark(signum, frame):
+        recording.terminated = True
+
+    earlier = signal.signal(signal.SIGTERM, mark)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, earlier)
+
+
 class Progress:
     """A tqdm bar over the simulated time [s] whose estimate of the time left (ETA) comes
     from the measured rate of simulated time per wall-clock second since the first point
@@ -96,6 +122,7 @@ class Recording:
         self.writer = None
         self.bar = None
         self.points = []  # (t, q, v, lam, channel row) not yet flushed
+        self.terminated = False  # set by a SIGTERM (sigterm_stops)
         self.blocks = []  # flushed blocks of an in-memory run: (t, q, v, lam, channels)
         self.t_last = None
 
@@ -120,7 +147,10 @@ class Recording:
         return self.info
 
     def store_point(self, t, q, v, lam):
-        """Evaluate the channels at one stored point and keep it."""
+        """Evaluate the channels at one stored point and keep it (`Terminated` instead once a
+        SIGTERM has marked the recording, `sigterm_stops`)."""
+        if self.terminated:
+            raise Terminated("SIGTERM")
         row = self.recorder.row(t, q, v, lam)
         # one append: a Ctrl-C lands before or after it, never between q and its channels
         self.points.append((t, q.copy(), v.copy(), lam.copy(), row))

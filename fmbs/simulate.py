@@ -8,10 +8,7 @@ replaces the file at ``out``: a failed or interrupted one is kept beside it as
 ``<stem>.failed.h5`` or ``<stem>.interrupted.h5`` (fmbs/writer.py, "File names").
 """
 
-import contextlib
 import numbers
-import signal
-import threading
 import time
 import warnings
 from types import SimpleNamespace
@@ -25,7 +22,7 @@ from .formulations import MultibodyDAE
 from .integrate import Event, solve_dae_jit
 from .integrate.sparse_lu import sparse_lu
 from .jacobian_coo import coo_pattern, jacobian_coo_jit, jacobian_yp_coo_jit
-from .recording import Recording
+from .recording import Recording, Terminated, sigterm_stops
 from .switching import Switches
 
 LINEAR_SOLVERS = ("auto", "dense", "sparse")
@@ -109,30 +106,6 @@ def check_options(t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, t0=0.0, dt_
     return output_times(float(t0), float(t_end), dt_out)
 
 
-class _Terminated(KeyboardInterrupt):
-    """SIGTERM during a run: ended like Ctrl-C (`_sigterm_interrupts`)."""
-
-
-@contextlib.contextmanager
-def _sigterm_interrupts():
-    """While a run goes (in the main thread), SIGTERM — a batch system's stop at its time
-    limit, ``kill`` — ends it as Ctrl-C does: the points so far in ``<out>.interrupted.h5``
-    with status "interrupted", instead of a file left "running". The earlier handler is put
-    back after the run."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def stop(signum, frame):
-        raise _Terminated("SIGTERM")
-
-    earlier = signal.signal(signal.SIGTERM, stop)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, earlier)
-
-
 def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=None, q0=None,
              v0=None, t0=0.0, dt_out=None, accelerations=False, multipliers=False, out=None,
              progress=False, max_step=np.inf, first_step=None, max_order=5, events=(),
@@ -210,7 +183,7 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
                             if hasattr(b, "data") and hasattr(b.data, "signature")},
     })
     try:
-        with _sigterm_interrupts():
+        with sigterm_stops(recording):
             sol, wall = _simulate(system, t_end, t_eval, recording, formulation=formulation,
                                   rtol=rtol, atol=atol, atol_v=atol_v, q0=q0, v0=v0, t0=t0,
                                   accelerations=accelerations, multipliers=multipliers,
@@ -220,7 +193,7 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
     except KeyboardInterrupt as exc:
         at = "before the first output point" if recording.t_last is None else (
             f"at t = {recording.t_last:.6g} s")
-        cause = "SIGTERM" if isinstance(exc, _Terminated) else "KeyboardInterrupt"
+        cause = "SIGTERM" if isinstance(exc, Terminated) else "KeyboardInterrupt"
         message = f"interrupted ({cause}) {at}"
         results, path = recording.finish("interrupted", message)
         raise SimulationInterrupted(f"simulation of '{system.name}' {message}", results,
