@@ -89,6 +89,7 @@ duration of the operating scenarios of Table 6 (§4.1), ``stability_build(adapta
     fmbs run models/ice1_coach.py --t-end 4
 """
 
+import functools
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -96,7 +97,16 @@ from scipy.optimize import brentq
 
 import fmbs
 from models import carbody_fe
-from wheelrail import contact, contact_channels, geometry, hertz, irregularities, profiles
+from wheelrail import (
+    contact,
+    contact_channels,
+    geometry,
+    hertz,
+    irregularities,
+    profiles,
+    roll_table,
+    table_columns,
+)
 from wheelrail.track import Curve, Straight, Track, TrackFlexibility, Transition
 from wheelrail.track_frame import add_track_frame
 
@@ -171,6 +181,11 @@ SIMULATION = dict(t_end=4.0, formulation="ggl", rtol=1e-5, atol=1e-7, atol_v=1e-
 LATERAL_ACCELERATION = 0.654
 MAX_CANT = 0.160          # [m] EN 13803's recommended maximum on ballasted track
 CANT_RATE = 0.050         # [m/s] of the vehicle in a transition (assumed)
+#: roll offsets of the roll table [rad]: the finished scenario runs stay within about ±5 mrad of
+#: the two-point roll; a run that leaves ±10 mrad ends (contact_validity.validity_event)
+ROLL_RANGE = 0.010
+ROLL_POINTS = 41
+CONTACT_MODELS = ("roll", "table")
 START = 25.0              # track coordinate of the car centre at t = 0 [m]
 FADE_IN = 30.0            # irregularities faded in over the first metres [m]
 
@@ -181,10 +196,23 @@ def wheelset_offsets(p=PARAMETERS):
     return (("11", a + b), ("12", a - b), ("21", -a + b), ("22", -a - b))
 
 
+def wheelset_geometry():
+    """S1002 wheels on UIC60 1:40 rails at 1435 mm gauge."""
+    return geometry.WheelsetGeometry(profiles.s1002(), profiles.uic60_1in40(), gauge=1.435)
+
+
 def contact_table():
     """Contact table of S1002 on UIC60 1:40 at 1435 mm gauge (0.1 mm grid, ±12 mm)."""
-    g = geometry.WheelsetGeometry(profiles.s1002(), profiles.uic60_1in40(), gauge=1.435)
-    return geometry.contact_table(g, y_max=0.012, n=241)
+    return geometry.contact_table(wheelset_geometry(), y_max=0.012, n=241)
+
+
+@functools.lru_cache(maxsize=2)
+def contact_roll_table(table):
+    """The roll table (wheelrail/roll_table.py: each wheel's contact off the two-point pose,
+    ±10 mrad of roll on 41 points) on the lateral grid of ``table``; built once per table
+    (about 6 s)."""
+    return roll_table.roll_table(wheelset_geometry(), table, roll_range=ROLL_RANGE,
+                                 n_roll=ROLL_POINTS)
 
 
 # ---------------------------------------------------------------- operating scenarios (§4.1)
@@ -278,7 +306,7 @@ def _static_loads(p, adaptation):
     return secondary, primary, wheel
 
 
-def _check(adaptation, track, carbody="rigid"):
+def _check(adaptation, track, carbody="rigid", contact_model="roll"):
     if adaptation not in ADAPTATIONS:
         raise ValueError(f"`adaptation` must be one of {ADAPTATIONS} (GEARBODIES D4.2 §5.2, "
                          f"§5.3), got {adaptation!r}.")
@@ -286,11 +314,14 @@ def _check(adaptation, track, carbody="rigid"):
         raise ValueError(f"`track` must be one of {TRACKS}, got {track!r}.")
     if carbody not in CARBODIES:
         raise ValueError(f"`carbody` must be one of {CARBODIES}, got {carbody!r}.")
+    if contact_model not in CONTACT_MODELS:
+        raise ValueError(f"`contact_model` must be one of {CONTACT_MODELS}, got "
+                         f"{contact_model!r}.")
 
 
 def build_model(adaptation="bearings", *, scenario_number=3, track="flexible", t_end=None,
                 speed=None, rails=None, track_geometry=None, p=PARAMETERS, table=None,
-                short=False, start=START, carbody="rigid", model=None):
+                short=False, start=START, carbody="rigid", model=None, contact_model="roll"):
     """The coach running along a track at constant speed.
 
     By default the track, speed and irregularities are those of ``scenario(scenario_number)``
@@ -302,8 +333,12 @@ def build_model(adaptation="bearings", *, scenario_number=3, track="flexible", t
     the track frames (default: the scenario's).
     ``carbody``: "rigid" or "flexible" (:func:`carbody_data`, the model is then named
     ``ice1_coach_<adaptation>_flexible``). ``model``: add the coach to this model (or a view
-    of one that prefixes the names, models/ice1_train.py) instead of a new one."""
-    _check(adaptation, track, carbody)
+    of one that prefixes the names, models/ice1_train.py) instead of a new one.
+    ``contact_model``: "roll", each wheel's contact exact off the two-point pose from the roll
+    table (:func:`contact_roll_table`, wheelrail/roll_table.py), or "table", the lateral
+    table's first-order distance (wheelrail/contact.py); with ``rails="inputs"`` (a
+    linearization about the centred run) the lateral table is used either way."""
+    _check(adaptation, track, carbody, contact_model)
     sc = scenario(scenario_number, short=short)
     tr = sc.track if track_geometry is None else track_geometry
     V = sc.speed if speed is None else float(speed)
@@ -316,12 +351,14 @@ def build_model(adaptation="bearings", *, scenario_number=3, track="flexible", t
     if rails is None and track_geometry is None and speed is None:
         rails = irregular_rails(tr.length, sc.seed)
     tab = contact_table() if table is None else table
+    rtab = contact_roll_table(tab) if contact_model == "roll" and rails != "inputs" else None
     suffix = "_flexible" if carbody == "flexible" else ""
     m = fmbs.Model(f"ice1_coach_{adaptation}{suffix}", gravity=(0, 0, -G)) if model is None \
         else model
     body = _carbody(m, carbody, p, start, V)
     for k, xb in ((1, p["bogie_half_distance"]), (2, -p["bogie_half_distance"])):
-        _bogie(m, body, k, start + xb, xb, V, p, adaptation, track, tr, t_run, tab, rails)
+        _bogie(m, body, k, start + xb, xb, V, p, adaptation, track, tr, t_run, tab, rtab,
+               rails)
     return m
 
 
@@ -369,7 +406,7 @@ def stress_bodies(p=PARAMETERS):
                                    {f"pivot_{k}": n for k, n in c.pivots.items()})}
 
 
-def _bogie(m, body, k, x, xb, V, p, adaptation, track, tr, t_run, tab, rails):
+def _bogie(m, body, k, x, xb, V, p, adaptation, track, tr, t_run, tab, rtab, rails):
     """Bolster, frame, two wheelsets of bogie ``k`` (1 front, 2 rear) centred at x [m]."""
     secondary, primary, _ = _static_loads(p, adaptation)
     zp = p["z_pivot"]
@@ -402,7 +439,8 @@ def _bogie(m, body, k, x, xb, V, p, adaptation, track, tr, t_run, tab, rails):
                     clearance=p["lateral_clearance"], stiffness=2 * p["secondary_c"][1])
     for j, dxw in ((1, p["wheelbase_half"]), (2, -p["wheelbase_half"])):
         name = f"{k}{j}"
-        ws = _wheelset(m, name, x + dxw, V, p, adaptation, track, tr, t_run, tab, rails)
+        ws = _wheelset(m, name, x + dxw, V, p, adaptation, track, tr, t_run, tab, rtab,
+                       rails)
         z_axle = float(ws.position[2])
         for side, y in (("l", p["primary_half_gauge"]), ("r", -p["primary_half_gauge"])):
             if adaptation == "bearings":
@@ -448,7 +486,7 @@ def _trailing_arm(m, frame, ws, name, side, x, dxw, y, V, p, primary, z_axle):
                           knee_velocity=p["damper_knee"])
 
 
-def _wheelset(m, name, x, V, p, adaptation, track, tr, t_run, tab, rails):
+def _wheelset(m, name, x, V, p, adaptation, track, tr, t_run, tab, rtab, rails):
     """Wheelset ``name`` at the track coordinate x [m] on its own track frame, in elastic
     contact with rigid rails (``track="rigid"``) or with a sleeper on the track bed
     (``track="flexible"``)."""
@@ -477,7 +515,7 @@ def _wheelset(m, name, x, V, p, adaptation, track, tr, t_run, tab, rails):
                                      rail_inputs=names)
         return ws
     params = contact.pack_table(tab, mu=p["mu"], damping=1e5, irregularities=rails,
-                                track_frame=motion)
+                                track_frame=motion, roll_table=rtab)
     contact_channels.add_contact(m, f"contact_{name}", track_marker, c, params)
     return ws
 
@@ -522,7 +560,7 @@ def static_contact(tab, wheel_load, E=2.1e11, nu=0.28):
             continue
         r = getattr(tab, f"r{tag}_left")[i]
         B = 0.5 * max(getattr(tab, f"kw{tag}_left")[i] - getattr(tab, f"kr{tag}_left")[i],
-                      contact.MIN_TRANSVERSE_CURVATURE)
+                      table_columns.MIN_TRANSVERSE_CURVATURE)
         c = np.cos(getattr(tab, f"delta{tag}_left")[i])
         springs.append((hertz.hertz_stiffness(0.5 / r, B, E_star), gap, c, r))
 

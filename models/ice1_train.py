@@ -111,7 +111,9 @@ def build_model(cars=N_CARS, *, t_end=T_END, speed=SPEED, table=None, irregular=
                 p=coach.PARAMETERS):
     """The train of ``cars`` coaches (module docstring) running at ``speed`` [m/s], its track
     and track frames laid out for ``t_end`` [s]; ``table``: a contact table to reuse
-    (``ice1_coach.contact_table()``); ``irregular=False``: perfect rails."""
+    (``ice1_coach.contact_table()``); ``irregular=False``: perfect rails. The wheelsets take
+    the lateral table's contact (``ice1_coach.build_model(contact_model="table")``): on
+    straight track they stay near the two-point pose, and 40 roll tables would add 160 MB."""
     if isinstance(cars, bool) or not isinstance(cars, (int, np.integer)) or cars < 1:
         raise ValueError(f"`cars` must be a positive integer, got {cars!r}.")
     V = float(speed)
@@ -131,7 +133,7 @@ def build_model(cars=N_CARS, *, t_end=T_END, speed=SPEED, table=None, irregular=
     for k, xc in enumerate(x, start=1):
         coach.build_model("bearings", t_end=t_end, speed=V, rails=rails, track_geometry=track,
                           p=p, table=tab, start=float(xc),
-                          model=PrefixedModel(m, car_prefix(k)))
+                          model=PrefixedModel(m, car_prefix(k)), contact_model="table")
     z = BUFFER_HEIGHT - p["z_body"]
     for k in range(1, cars):
         front = m.body(car_prefix(k) + "car_body").add_marker("buffer_rear",

@@ -48,7 +48,8 @@ import numpy as np
 import fatigue
 import fmbs
 from models import ice1_coach
-from wheelrail import contact_validity
+from validation.code_key import model_digests
+from wheelrail import contact, contact_validity
 
 OUT = Path("out/validation/ice1_coach")
 WHEELSETS = ("11", "12", "21", "22")
@@ -140,12 +141,13 @@ def case_path(adaptation, k, *, short=False, track="flexible", out=OUT):
 
 
 def case_key(adaptation, k, *, short=False, track="flexible"):
-    """The key of a case's run: the case, ice1_coach.PARAMETERS and SIMULATION, the source
-    of models/ice1_coach.py and the settings here (SHA-256, 16 hex digits)."""
+    """The key of a case's run: the case, ice1_coach.PARAMETERS and SIMULATION, the code of
+    models/ice1_coach.py and of the wheel–rail package (the contact element and its tables;
+    validation/code_key.py), and the settings here (SHA-256, 16 hex digits)."""
     settings = (adaptation, k, short, track, sorted((n, repr(v)) for n, v in
                                                     ice1_coach.PARAMETERS.items()),
                 sorted((n, repr(v)) for n, v in TOLERANCES.items()), DT_OUT,
-                Path(ice1_coach.__file__).read_bytes())
+                model_digests(ice1_coach))
     return hashlib.sha256(repr(settings).encode()).hexdigest()[:16]
 
 
@@ -165,9 +167,11 @@ def run_case(adaptation, k, *, short=False, track="flexible", rerun=False, out=O
     system = ice1_coach.build_model(adaptation, scenario_number=k, track=track,
                                     short=short).finalize()
     tmp = path.with_suffix(".part.h5")
-    # the run ends where a wheel leaves the validity of the table contact (a finished run
-    # that stays within it is the same with or without the events, so they are not in the key)
+    # the run ends where a wheel leaves the validity of its contact tables, in roll
+    # (contact_validity.validity_event) or laterally (contact.table_limit_event); a finished
+    # run that stays within them is the same without the events, so they are not in the key
     events = [contact_validity.validity_event(system, f"contact_{w}") for w in WHEELSETS]
+    events += [contact.table_limit_event(system, f"contact_{w}") for w in WHEELSETS]
     fmbs.simulate(system, sc.t_end, formulation="ggl", dt_out=DT_OUT, out=tmp, events=events,
                   **TOLERANCES)
     os.replace(tmp, path)
@@ -324,12 +328,14 @@ def ended_early(res, t_end):
     terminal events of :func:`run_case`, in WHEELSETS order)."""
     if res.t[-1] >= t_end - 1e-9:
         return None
-    fired = [w for w, times in zip(WHEELSETS, res.info.get("events") or []) if len(times)]
+    reasons = [f"rolled more than {1e3 * ice1_coach.ROLL_RANGE:g} mrad from its two-point "
+               f"roll, beyond the roll table (wheelrail/contact_validity.py)",
+               f"moved more than {1e3 * Y_TABLE:g} mm laterally, beyond the contact table"]
+    fired = [(w, reasons[k // len(WHEELSETS)]) for k, (w, times) in
+             enumerate(zip(2 * WHEELSETS, res.info.get("events") or [])) if len(times)]
     return {"t_s": float(res.t[-1]), "t_end_s": float(t_end),
-            "wheelset": fired[0] if fired else None,
-            "reason": (f"wheelset {fired[0]}'s contact point moved more than "
-                       f"{1e3 * contact_validity.OFFSET_LIMIT:g} mm along its profiles from the "
-                       "contact table's place (wheelrail/contact_validity.py)") if fired else
+            "wheelset": fired[0][0] if fired else None,
+            "reason": f"wheelset {fired[0][0]} {fired[0][1]}" if fired else
                       res.info.get("message", "")}
 
 

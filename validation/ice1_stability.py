@@ -73,9 +73,7 @@ Results go to out/validation/ice1_stability/result.json; the linear results of e
 """
 
 import argparse
-import ast
 import hashlib
-import inspect
 import json
 import time
 from pathlib import Path
@@ -87,7 +85,8 @@ from fmbs.linear.modes import modes
 from fmbs.linear.stability import root_locus
 from fmbs.linear.statespace import StateSpace
 from models import ice1_coach
-from wheelrail import conicity, contact_validity
+from validation.code_key import model_digests
+from wheelrail import conicity, contact, contact_validity
 from wheelrail.stability import (
     ANGLE_OF_ATTACK,
     OUTPUT_STEP,
@@ -144,27 +143,15 @@ def _build(case):
     return ice1_coach.stability_build(adaptation, dict(ice1_coach.PARAMETERS, **changes))
 
 
-def _code_digest(module):
-    """sha256 of ``module``'s code without its docstrings and comments (its AST): edits of
-    the text leave the cache valid, edits of the code do not."""
-    tree = ast.parse(inspect.getsource(module))
-    for node in ast.walk(tree):
-        body = getattr(node, "body", None)
-        if (isinstance(body, list) and body and isinstance(body[0], ast.Expr)
-                and isinstance(body[0].value, ast.Constant)
-                and isinstance(body[0].value.value, str)):
-            node.body = body[1:] or [ast.Pass()]
-    return hashlib.sha256(ast.dump(tree).encode()).hexdigest()
-
-
 def fingerprint(case):
     """The key of ``case``'s cached results: its adaptation and parameters
-    (ice1_coach.PARAMETERS with its changes), the code of models/ice1_coach.py and the
-    settings of the runs here; a cached result with another fingerprint is recomputed."""
+    (ice1_coach.PARAMETERS with its changes), the code of models/ice1_coach.py and of the
+    wheel–rail package (validation/code_key.py) and the settings of the runs here; a cached
+    result with another fingerprint is recomputed."""
     adaptation, changes = CASES[case]
     p = dict(ice1_coach.PARAMETERS, **changes)
     settings = (adaptation, sorted((k, repr(v)) for k, v in p.items()),
-                _code_digest(ice1_coach), list(GRID), LINEAR_TOL, sorted(SIMULATION.items()),
+                model_digests(ice1_coach), list(GRID), LINEAR_TOL, sorted(SIMULATION.items()),
                 OUTPUT_STEP, ice1_coach.DEVIATION_START)
     return hashlib.sha256(repr(settings).encode()).hexdigest()[:16]
 
@@ -290,10 +277,30 @@ def half_sine(case, V, runs, *, rerun=False, keep_trace=False, distance=RUN_AFTE
     system = _build(case)(V, dev, t_end).finalize()
     contacts = [n for f in system.families if f.family == "user" for n in f.names
                 if n.startswith("contact_")]
+    # the run ends where a wheel rolls beyond the roll table (no verdict) or a wheelset runs
+    # off the lateral table (past the flange: a flange climb, unstable)
     events = [contact_validity.validity_event(system, n) for n in contacts]
+    events += [contact.table_limit_event(system, n) for n in contacts]
     res = fmbs.simulate(system, t_end, dt_out=OUTPUT_STEP / V, events=events, **SIMULATION)
-    fired = [n for n, times in zip(contacts, res.info.get("events") or []) if len(times)]
-    if fired:   # beyond the table contact: no decay to measure, no verdict
+    times = res.info.get("events") or [[]] * len(events)
+    fired = [n for n, t in zip(contacts, times) if len(t)]
+    off = [n for n, t in zip(contacts, times[len(contacts):]) if len(t)]
+    if off and not fired:   # climbed past the flange
+        out = {"speed_m_s": V, "stable": False, "contact_valid": True, "flange_climb": True,
+               "ended_at_s": float(res.t[-1]), "wheelset_contact": off[0],
+               "max_lateral_m": FLANGE_CLIMB, "rate": None, "channel": None,
+               "frequency_hz": None, "wall_s": time.perf_counter() - t0, "fingerprint": fp}
+        if keep_trace:
+            out["t"] = [float(x) for x in res.t]
+            out["psi"] = {c: [float(x) for x in res.channel(c)] for c in res.names()
+                          if c.endswith(ANGLE_OF_ATTACK)}
+            out["t_deviation_end"] = end / V
+        runs[key] = out
+        _save(runs, OUT / "runs.json")
+        print(f"  {case} at {V:.2f} m/s: {off[0]} ran off the contact table (flange climb) "
+              f"at {res.t[-1]:.3f} s", flush=True)
+        return out
+    if fired:   # beyond the roll table: no decay to measure, no verdict
         out = {"speed_m_s": V, "stable": None, "contact_valid": False, "flange_climb": None,
                "ended_at_s": float(res.t[-1]), "wheelset_contact": fired[0],
                "max_lateral_m": None, "rate": None, "channel": None, "frequency_hz": None,
@@ -305,8 +312,8 @@ def half_sine(case, V, runs, *, rerun=False, keep_trace=False, distance=RUN_AFTE
             out["t_deviation_end"] = end / V
         runs[key] = out
         _save(runs, OUT / "runs.json")
-        print(f"  {case} at {V:.2f} m/s: {fired[0]} left the validity of the table contact "
-              f"at {res.t[-1]:.3f} s (deviation ends at {end / V:.3f} s)", flush=True)
+        print(f"  {case} at {V:.2f} m/s: {fired[0]} rolled beyond its roll table at "
+              f"{res.t[-1]:.3f} s (deviation ends at {end / V:.3f} s)", flush=True)
         return out
     names = [c for c in res.names() if c.endswith(ANGLE_OF_ATTACK)]
     decays = {c: decay(res.t, res.channel(c), end / V) for c in names}
@@ -343,8 +350,8 @@ def nonlinear_critical(case, v_low, v_high, runs, rerun=False):
     def at(v):
         r = half_sine(case, v, runs, rerun=rerun, distance=BISECTION_RUN_AFTER)
         if r["stable"] is None:
-            raise Beyond(f"at {3.6 * v:.0f} km/h {r['wheelset_contact']} leaves the validity "
-                         f"of the table contact at {r['ended_at_s']:.3f} s "
+            raise Beyond(f"at {3.6 * v:.0f} km/h {r['wheelset_contact']} rolls beyond its "
+                         f"roll table at {r['ended_at_s']:.3f} s "
                          "(wheelrail/contact_validity.py)")
         return r
 
@@ -375,7 +382,8 @@ def _bisect(case, at, v_low, v_high):
         else:
             hi = mid
     a, b = lo["speed_m_s"], hi["speed_m_s"]
-    v = a + (b - a) * lo["rate"] / (lo["rate"] - hi["rate"])
+    # interpolated in σ; the middle of the bracket when the unstable run climbed the flange
+    v = (a + b) / 2 if hi["rate"] is None else a + (b - a) * lo["rate"] / (lo["rate"] - hi["rate"])
     return {"critical_speed_kmh": float(3.6 * v), "bracket_kmh": [3.6 * a, 3.6 * b],
             "channel": hi["channel"], "frequency_hz": hi["frequency_hz"]}
 
@@ -393,9 +401,9 @@ def plot_fig24(traces, path):
             ax.plot(r["t"], 1e3 * np.asarray(psi), lw=0.9, label=c.split("/")[-2])
         ax.axvline(r["t_deviation_end"], color="k", lw=0.6, ls="--")
         ax.set_ylabel("angle of attack ψ [mrad]")
-        state = "stable" if r["stable"] else "unstable"
-        ax.set_title(f"{label}: σ = {r['rate']:+.3g} 1/s ({state})", fontsize="small",
-                     loc="left")
+        state = {True: "stable", False: "unstable", None: "beyond the roll table"}[r["stable"]]
+        rate = "σ —" if r["rate"] is None else f"σ = {r['rate']:+.3g} 1/s"
+        ax.set_title(f"{label}: {rate} ({state})", fontsize="small", loc="left")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="x-small", loc="upper right")
     np.atleast_1d(axes)[-1].set_xlabel("t [s] (dashed: the trailing wheelset leaves the "
@@ -516,8 +524,10 @@ def main(argv=None):
     print("ICE-1 coach, adaptation 2 (elastomers), GEARBODIES D4.2 §5.3.4")
     for k, h in r["half_sine"].items():
         paper = "stable" if float(k) < PAPER["unstable_kmh"] else "unstable"
-        print(f"  half-sine at {k} km/h: σ = {h['rate']:+.3g}/s, "
-              f"{'stable' if h['stable'] else 'unstable'} (paper: {paper})")
+        state = {True: "stable", False: "unstable", None: "beyond the roll table"}[h["stable"]]
+        rate = "σ —" if h["rate"] is None else f"σ = {h['rate']:+.3g}/s"
+        climb = ", flange climb" if h["flange_climb"] else ""
+        print(f"  half-sine at {k} km/h: {rate}, {state}{climb} (paper: {paper})")
     def kmh(v):
         return "—" if v is None else f"{v:.1f}"
 

@@ -54,18 +54,17 @@ from fmbs.rotations import quaternion_from_rotation_vector, rotation_matrix
 
 from .fastsim import BOUND_ELLIPTIC, fastsim_jit, flexibilities_jit
 from .friction import friction_coefficient_jit
-from .hertz import hertz_ellipse_jit
 from .irregularities import RAIL_CHANNELS, IrregularityProfile, spline_basis
 from .kalker import kalker_linear_jit
+from .roll_table import GAP, N_SLOT, wheel_points
+from .table_columns import N_INPUT, N_WHEEL, NO_SECOND_CONTACT, point_columns, with_hertz
+from .table_interpolation import grid_index, monotone_strided
 
 __all__ = ["HEADER", "N_OUT", "N_WHEEL", "evaluate", "evaluate_at", "pack", "wheelset_contact"]
 
-HEADER = 21            # header length of the parameter vector
-N_INPUT = 8            # r, δ, e, A, B, C11, C22, C23 per wheel and grid point (``pack``)
-N_WHEEL = N_INPUT + 3  # ... and the Hertz a, b, stiffness at N = 1 N (``pack`` adds them)
+HEADER = 22            # header length of the parameter vector
 N_SECOND = N_WHEEL + 1     # the same for a second contact of a wheel, plus its gap
 N_POINT = 2 * N_WHEEL + 2 + 2 * N_SECOND   # both wheels, z0, φ0, both second contacts
-NO_SECOND_CONTACT = 1.0    # gap [m] stored where a wheel has no second contact
 N_OUT = 15             # per-wheel outputs of ``evaluate`` (see OUTPUT_NAMES)
 OUTPUT_NAMES = ("N", "Fx", "Fy", "nu_x", "nu_y", "phi", "delta", "r", "e", "penetration",
                 "a", "b", "Y", "Q", "N_second")
@@ -77,7 +76,7 @@ NORMAL_MODES = {"elastic": 0.0, "constraint": 1.0}  # header p[15]: the normal c
 
 def pack(table_y, wheel_left, wheel_right, z0, phi0, *, E, nu, mu, damping, creep="fastsim",
          v_min=0.1, grid=(10, 20), irregularities=None, second_left=None, second_right=None,
-         track_frame=None, wheels="both", normal="elastic"):
+         track_frame=None, wheels="both", normal="elastic", roll_table=None):
     """The parameter vector of the element.
 
     ``table_y`` uniform lateral displacements [m]; ``wheel_left``/``wheel_right`` (n, 8) arrays
@@ -100,7 +99,10 @@ def pack(table_y, wheel_left, wheel_right, z0, phi0, *, E, nu, mu, damping, cree
     marker i on the rail body, whose displacement then shifts that rail like an
     irregularity); ``normal`` "elastic" (Hertz 3/2 law with damping) or "constraint" (rigid
     contact: the normal force is the multiplier of a unilateral ``wheel_gap`` constraint,
-    one wheel per element; ``add_rigid_contact``).
+    one wheel per element; ``add_rigid_contact``); ``roll_table`` an optional
+    ``wheelrail.roll_table.RollTable`` on the grid ``table_y``: the elastic contact then takes
+    each wheel's contact points, their gap exact in height and roll, from it
+    (wheelrail/roll_table.py) instead of the first-order distance from the two-point pose.
     """
     if wheels not in WHEELS:
         raise ValueError(f"`wheels` must be one of {tuple(WHEELS)}, got {wheels!r}.")
@@ -142,8 +144,8 @@ def pack(table_y, wheel_left, wheel_right, z0, phi0, *, E, nu, mu, damping, cree
         sec = np.asarray(sec, float)
         if sec.shape != (n, N_INPUT + 1) or not np.all(np.isfinite(sec)):
             raise ValueError(f"`{name}` must be a finite ({n}, {N_INPUT + 1}) array.")
-        seconds.append(np.column_stack([_with_hertz(sec[:, :N_INPUT], E_star), sec[:, -1]]))
-    table = np.column_stack([_with_hertz(L, E_star), _with_hertz(R, E_star),
+        seconds.append(np.column_stack([with_hertz(sec[:, :N_INPUT], E_star), sec[:, -1]]))
+    table = np.column_stack([with_hertz(L, E_star), with_hertz(R, E_star),
                              np.asarray(z0, float), np.asarray(phi0, float), *seconds])
     parts = [h, table.ravel()]
     if irregularities is not None:
@@ -164,20 +166,17 @@ def pack(table_y, wheel_left, wheel_right, z0, phi0, *, E, nu, mu, damping, cree
         block = _frame_block(track_frame)
         h[14] = sum(part.size for part in parts)
         parts.append(block)
+    if roll_table is not None:
+        if normal != "elastic":
+            raise ValueError("`roll_table` is for the elastic contact; the rigid contact's gap "
+                             "is the first-order one of the lateral table.")
+        if roll_table.y.shape != y.shape or not np.allclose(roll_table.y, y, rtol=0,
+                                                             atol=1e-12):
+            raise ValueError("`roll_table` is on another lateral grid than `table_y` (build it "
+                             "from the same contact table).")
+        h[21] = sum(part.size for part in parts)
+        parts.append(roll_table.block(E, nu))
     return np.concatenate(parts)
-
-
-def _with_hertz(wheel, E_star):
-    """The (n, N_INPUT) columns of a wheel with the Hertz solution at N = 1 N of each row's
-    curvature sums A, B appended: semi-axes a, b [m] and stiffness K [N/m^1.5] (N = K δ^1.5;
-    Johnson 1985, §4.2, `hertz.hertz_ellipse_jit`), which scale as N^(1/3); tabulated once
-    here instead of solved for the elliptic integrals at every contact evaluation (zeros
-    where A, B do not form an ellipse, as the solver gives)."""
-    hz = np.zeros((wheel.shape[0], 3))
-    for k in range(wheel.shape[0]):
-        a1, b1, _, _, K, _ = hertz_ellipse_jit(wheel[k, 3], wheel[k, 4], 1.0, E_star)
-        hz[k] = a1, b1, K
-    return np.column_stack([wheel, hz])
 
 
 def _frame_block(fm):
@@ -219,7 +218,7 @@ def _frame_motion(p, t, out):
     n = int(p[o + 3])
     s = s0 + V * t
     u = (s - p[o + 4]) / p[o + 5]
-    i, f = _grid_index(u, n)
+    i, f = grid_index(u, n)
     base = o + 6 + 3 * i
     kap = (1.0 - f) * p[base] + f * p[base + 3]
     phi = (1.0 - f) * p[base + 1] + f * p[base + 4]
@@ -264,7 +263,7 @@ def _rail_offsets(p, s, out):
     n = int(p[o])
     s0, ds = p[o + 1], p[o + 2]
     u = (s - s0) / ds
-    i, f = _grid_index(u, n)
+    i, f = grid_index(u, n)
     base = o + 3 + 4 * i  # row of c_(i-1)
     b0, b1, b2, b3, d0, d1, d2, d3 = spline_basis(f)
     for k in range(4):
@@ -301,23 +300,12 @@ def with_inputs(params):
 
 
 @njit(cache=True)
-def _grid_index(u, n):
-    """Cell i and fraction f of the grid coordinate u on n uniform points (clamped ends)."""
-    i = int(np.floor(u))
-    if i < 0:
-        return 0, 0.0
-    if i >= n - 1:
-        return n - 2, 1.0
-    return i, u - i
-
-
-@njit(cache=True)
 def _lookup(p, y, k_col, sec):
     """Table column k_col at y: linear in y (clamped to the table range) and, between two
     track sections ``sec = (base0, base1, f)`` (``_section``), linear in s."""
     n = int(p[0])
     u = (y - p[1]) / p[2]
-    i, f = _grid_index(u, n)
+    i, f = grid_index(u, n)
     b0, b1, fs = sec
     base = b0 + i * N_POINT + k_col
     v = (1.0 - f) * p[base] + f * p[base + N_POINT]
@@ -335,7 +323,7 @@ def _lookup_c1(p, y, k_col, sec):
     would make it jump at every grid point)."""
     n = int(p[0])
     u = (y - p[1]) / p[2]
-    i, f = _grid_index(u, n)
+    i, f = grid_index(u, n)
     b0, b1, fs = sec
     v = _hermite(p, b0, i, f, n, k_col)
     if fs > 0.0:
@@ -354,7 +342,7 @@ def _lookup_monotone(p, y, k_col, sec):
     jump at every grid point, which fails BDF error tests (benchmarks/wheelrail_speed.py)."""
     n = int(p[0])
     u = (y - p[1]) / p[2]
-    i, f = _grid_index(u, n)
+    i, f = grid_index(u, n)
     b0, b1, fs = sec
     v = _monotone(p, b0, i, f, n, k_col)
     if fs > 0.0:
@@ -363,23 +351,8 @@ def _lookup_monotone(p, y, k_col, sec):
 
 
 @njit(cache=True)
-def _butland_slope(d0, d1):
-    if d0 * d1 <= 0.0:
-        return 0.0
-    return 2.0 * d0 * d1 / (d0 + d1)
-
-
-@njit(cache=True)
 def _monotone(p, base, i, f, n, k_col):
-    y0 = p[base + i * N_POINT + k_col]
-    y1 = p[base + (i + 1) * N_POINT + k_col]
-    d = y1 - y0
-    m0 = _butland_slope(y0 - p[base + (i - 1) * N_POINT + k_col], d) if i > 0 else d
-    m1 = _butland_slope(d, p[base + (i + 2) * N_POINT + k_col] - y1) if i + 2 < n else d
-    f2 = f * f
-    f3 = f2 * f
-    return ((2.0 * f3 - 3.0 * f2 + 1.0) * y0 + (f3 - 2.0 * f2 + f) * m0
-            + (-2.0 * f3 + 3.0 * f2) * y1 + (f3 - f2) * m1)
+    return monotone_strided(p, base + k_col, N_POINT, i, f, n)
 
 
 @njit(cache=True)
@@ -439,6 +412,10 @@ def pack_sections(params, s):
     first = params[0]
     n = int(first[0])
     size = n * N_POINT
+    for k, p in enumerate(params):
+        if p[21] > 0:
+            raise ValueError(f"params[{k}] has a roll table: profiles that vary along the "
+                             f"track take the lateral tables only.")
     for k, p in enumerate(params[1:], 1):
         if int(p[18]) > 1:
             raise ValueError(f"params[{k}] already has sections.")
@@ -540,6 +517,12 @@ def evaluate_at(t, x, xd, p, w, out, N_rigid=0.0):
         w[k] = 0.0
     out[:, :] = 0.0
     only = int(p[12])  # 0 both wheels, 1 left only, 2 right only
+    roll_o = int(p[21])  # the roll table's block (0: none)
+    n_y = int(p[0])
+    slot0 = np.empty(N_SLOT)
+    slot1 = np.empty(N_SLOT)
+    cols = slot0
+    second = False
     for side in range(2):
         if only != 0 and side != only - 1:
             continue
@@ -547,24 +530,36 @@ def evaluate_at(t, x, xd, p, w, out, N_rigid=0.0):
         z_rail, y_rail = rail[side], rail[2 + side]
         dz_rail, dy_rail = rail[4 + side], rail[6 + side]
         yr = y - y_rail  # the wheelset relative to this rail
+        if roll_o > 0:   # the roll table: Δφ from this wheel's two-point roll
+            dphi = roll - _look(p, yr, 2 * N_WHEEL + 1, sec, False)
+            second = wheel_points(p, roll_o, n_y, p[1], p[2], side, yr, dphi, roll, slot0,
+                                  slot1)
         for contact in range(1 if rigid else 2):
-            if contact == 0:
-                o = side * N_WHEEL
-                gap = 0.0
-            else:
-                o = 2 * N_WHEEL + 2 + side * N_SECOND
-                gap = _lookup(p, yr, o + N_WHEEL, sec)
-                if gap >= 0.5 * NO_SECOND_CONTACT:
+            if roll_o > 0:
+                if contact == 1 and not second:
                     continue
-            r = _look(p, yr, o, sec, rigid)
-            delta = _look(p, yr, o + 1, sec, rigid)
-            e = _look(p, yr, o + 2, sec, rigid)  # moves with the rail: e relative to the centre
-            sd, cd = np.sin(delta), np.cos(delta)
-            # first-order distance along n from the two-point contact pose (``_gap``)
-            pen = (z0 + z_rail - z - gap) * cd + (phi0 - roll) * (e * cd - s * r * sd)
+                cols = slot0 if contact == 0 else slot1
+                r, delta, e = cols[0], cols[1], cols[2]
+                sd, cd = np.sin(delta), np.cos(delta)
+                # the vertical gap is exact in height: z − z_rail + G(y, φ)
+                pen = -(z - z_rail + cols[GAP]) * cd
+            else:
+                if contact == 0:
+                    o = side * N_WHEEL
+                    gap = 0.0
+                else:
+                    o = 2 * N_WHEEL + 2 + side * N_SECOND
+                    gap = _lookup(p, yr, o + N_WHEEL, sec)
+                    if gap >= 0.5 * NO_SECOND_CONTACT:
+                        continue
+                r = _look(p, yr, o, sec, rigid)
+                delta = _look(p, yr, o + 1, sec, rigid)
+                e = _look(p, yr, o + 2, sec, rigid)  # moves with the rail: relative to the centre
+                sd, cd = np.sin(delta), np.cos(delta)
+                # first-order distance along n from the two-point contact pose (``_gap``)
+                pen = (z0 + z_rail - z - gap) * cd + (phi0 - roll) * (e * cd - s * r * sd)
             if pen <= 0.0 and contact == 1:
                 continue
-            pen_rate = (V * dz_rail - xd[2]) * cd - xd[3] * (e * cd - s * r * sd)
             # the contact point leads by s r tan δ tan ψ at a yaw ψ (wheelrail/geometry.py)
             rho = R @ np.array([s * r * np.tan(delta) * np.tan(x[5]), e, -r])
             n = np.array([0.0, -s * sd, cd])
@@ -573,6 +568,10 @@ def evaluate_at(t, x, xd, p, w, out, N_rigid=0.0):
             vP = vW + _cross(Om, rho)
             vP[1] -= V * dy_rail
             vP[2] -= V * dz_rail
+            if roll_o > 0:   # the approach along the normal (the rate of pen)
+                pen_rate = -(vP @ n)
+            else:
+                pen_rate = (V * dz_rail - xd[2]) * cd - xd[3] * (e * cd - s * r * sd)
             nux = vP[0] / Vr
             nuy = (vP @ t) / Vr
             phi = (Om @ n) / Vr
@@ -586,12 +585,16 @@ def evaluate_at(t, x, xd, p, w, out, N_rigid=0.0):
             if rigid:
                 pen = 0.0
             if pen > 0.0 or (rigid and N_rigid > 0.0):
-                a1 = _look(p, yr, o + N_INPUT, sec, rigid)   # the Hertz ellipse at N = 1
-                b1 = _look(p, yr, o + N_INPUT + 1, sec, rigid)
-                K = _look(p, yr, o + N_INPUT + 2, sec, rigid)
-                C11 = _look(p, yr, o + 5, sec, rigid)
-                C22 = _look(p, yr, o + 6, sec, rigid)
-                C23 = _look(p, yr, o + 7, sec, rigid)
+                if roll_o > 0:
+                    a1, b1, K = cols[N_INPUT], cols[N_INPUT + 1], cols[N_INPUT + 2]
+                    C11, C22, C23 = cols[5], cols[6], cols[7]
+                else:
+                    a1 = _look(p, yr, o + N_INPUT, sec, rigid)   # the Hertz ellipse at N = 1
+                    b1 = _look(p, yr, o + N_INPUT + 1, sec, rigid)
+                    K = _look(p, yr, o + N_INPUT + 2, sec, rigid)
+                    C11 = _look(p, yr, o + 5, sec, rigid)
+                    C22 = _look(p, yr, o + 6, sec, rigid)
+                    C23 = _look(p, yr, o + 7, sec, rigid)
                 N = N_rigid if rigid else K * pen**1.5 + damping * pen_rate
                 if N > 0.0:
                     scale = N ** (1.0 / 3.0)  # semi-axes grow as N^(1/3) (Johnson 1985, §4.2)
@@ -718,44 +721,23 @@ def _element(system, element):
     return fam, e, fam.params[e], int(fam.mi[e]), int(fam.mj[e])
 
 
-#: Smallest transverse curvature sum used for Hertz [1/m]: conformal contacts (the S1002 flange
-#: root on the rail's gauge corner) have a near-zero or negative sum, where the Hertz ellipse
-#: degenerates; it is clamped to a 10 m radius.
-MIN_TRANSVERSE_CURVATURE = 0.05
-
-
 def pack_table(table, *, mu, damping, E=2.1e11, nu=0.28, creep="fastsim", v_min=0.1,
                grid=(10, 20), irregularities=None, track_frame=None, wheels="both",
-               normal="elastic"):
+               normal="elastic", roll_table=None):
     """Parameters of the element from a ``wheelrail.geometry.ContactTable``: the first contact
     of each wheel and, where the table has one, the second (tread and flange at once); the
     friction coefficient ``mu`` and the normal ``damping`` [N s/m] are required, E and ν
     default to wheel and rail steel (210 GPa, 0.28); the other arguments as for ``pack``.
 
-    A = 1/(2 r) in the rolling direction (straight rail), B = ½ (transverse curvature sum)
-    clamped to ``MIN_TRANSVERSE_CURVATURE``/2; Kalker's coefficients for the a/b of the Hertz
-    ellipse (which depends on A/B only) at Poisson ratio ν (wheelrail/kalker.py).
+    The columns of each contact point (Hertz curvatures, Kalker's coefficients) are those of
+    wheelrail/table_columns.py.
     """
-    from .hertz import effective_modulus, hertz_ellipse
-    from .kalker import creep_coefficients
-
-    E_star = effective_modulus(E, nu)
-
     def columns(side, second):
         tag = "2" if second else ""
-        r = np.asarray(getattr(table, f"r{tag}_{side}"), float)
-        delta = np.asarray(getattr(table, f"delta{tag}_{side}"), float)
-        e = np.asarray(getattr(table, f"yt{tag}_{side}"), float) - table.y
-        kw = np.asarray(getattr(table, f"kw{tag}_{side}"), float)
-        kr = np.asarray(getattr(table, f"kr{tag}_{side}"), float)
-        A = 0.5 / r
-        B = 0.5 * np.maximum(kw - kr, MIN_TRANSVERSE_CURVATURE)
-        C = np.zeros((r.size, 3))
-        for k in range(r.size):
-            if np.isfinite(A[k] + B[k]):
-                h = hertz_ellipse(A[k], B[k], 1.0, E_star)
-                C[k] = creep_coefficients(h.a / h.b, nu)[:3]
-        return np.column_stack([r, delta, e, A, B, C])
+        col = {c: np.asarray(getattr(table, f"{c}{tag}_{side}"), float)
+               for c in ("r", "delta", "yt", "kw", "kr")}
+        return point_columns(col["r"], col["delta"], col["yt"] - table.y, col["kw"],
+                             col["kr"], E=E, nu=nu)
 
     first = {side: columns(side, False) for side in ("left", "right")}
     second = {}
@@ -769,7 +751,7 @@ def pack_table(table, *, mu, damping, E=2.1e11, nu=0.28, creep="fastsim", v_min=
                 damping=damping, creep=creep, v_min=v_min, grid=grid,
                 irregularities=irregularities, second_left=second["left"],
                 second_right=second["right"], track_frame=track_frame, wheels=wheels,
-                normal=normal)
+                normal=normal, roll_table=roll_table)
 
 
 def table_limit_event(system, element, margin=0.0):

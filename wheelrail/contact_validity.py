@@ -24,6 +24,10 @@ penetration by 0.5 mm where the exact search finds the wheel 10 mm deep in its r
 model lets the wheelset sink into the rail against almost no force. The ICE-1 coach did, in
 the 300 m curve of scenario 1 (validation/ice1_coach.py, docs/ice1_coach.md): |d_t| stayed
 below 1.3 mm for 3.26 s, then grew to 33 mm in 35 ms and the run broke down.
+
+An element with a roll table (wheelrail/roll_table.py) takes each wheel's gap from the contact
+search off the two-point pose and holds up to the table's roll range: its event is that range
+(`roll_offsets`), and `run_offsets` reports the largest roll offset as well.
 """
 
 import numpy as np
@@ -40,6 +44,7 @@ from .contact import (
     _section,
     wheelset_velocities,
 )
+from .roll_table import roll_offset_range
 
 #: |d_t| [m] beyond which `validity_event` ends a run. The coach's finished runs of
 #: validation/ice1_coach.py (ERRI irregularities, curves down to 1500 m) reach 2.3 mm (the
@@ -86,22 +91,48 @@ def tangential_offsets(params, t, x, xd=None):
     return out
 
 
+def roll_offsets(params, t, x):
+    """Roll offsets Δφ [rad] (left, right) of a roll-table element's wheels from their
+    two-point rolls (wheelrail/roll_table.py) at time t [s] and the relative coordinates x (6)
+    of the wheelset marker in the track marker; NaN for a wheel the element does not have."""
+    p = np.ascontiguousarray(params, dtype=float)
+    x = np.asarray(x, float)
+    _, _, s_track = wheelset_velocities(p, t, x, np.zeros(9))
+    rail = np.zeros(8)
+    _rail_offsets(p, s_track, rail)
+    if p[20] > 0 and int(p[20]) + 12 <= p.size:
+        _input_offsets(p, 1.0, rail)
+    sec = _section(p, s_track)
+    only = int(p[12])
+    out = np.full(2, np.nan)
+    for side in range(2):
+        if only == 0 or side == only - 1:
+            out[side] = x[3] - _look(p, x[1] - rail[2 + side], 2 * N_WHEEL + 1, sec, False)
+    return out
+
+
 def validity_event(system, element, limit=OFFSET_LIMIT):
-    """A terminal ``fmbs.Event`` for ``simulate(..., events=[...])`` that ends the run when a
-    wheel of the contact element ``element`` has its contact point more than ``limit`` [m]
-    from its tabulated place along the profiles
-    (`tangential_offsets`): beyond it the contact table's penetration no longer describes the
-    wheel on its rail. The event value is ``limit`` minus the largest such |d_t| [m]."""
+    """A terminal ``fmbs.Event`` for ``simulate(..., events=[...])`` that ends the run where
+    the contact element ``element`` no longer describes its wheels on the rails. With the
+    lateral table only: when a wheel has its contact point more than ``limit`` [m] from its
+    tabulated place along the profiles (`tangential_offsets`); the event value is ``limit``
+    minus the largest |d_t| [m]. With a roll table (wheelrail/roll_table.py), exact off the
+    two-point pose: when a wheel's roll offset leaves the table (`roll_offsets`); the value is
+    the table's range minus the largest |Δφ| [rad]."""
     if not (np.isfinite(limit) and limit > 0):
         raise ValueError(f"`limit` must be a positive length [m], got {limit!r}.")
     _, _, p, mi, mj = _element(system, element)
     p = np.ascontiguousarray(p, dtype=float)
     x = np.zeros(6)
     xd = np.zeros(9)
+    o = int(p[21])
+    reach = min(-roll_offset_range(p, o)[0], roll_offset_range(p, o)[1]) if o > 0 else 0.0
 
     def margin(t, q, v, lam):
         system._kinematics(q, v)
         relative_frame_coordinates(mi, mj, system._mP, system._mA, system._mV, system._mW, x, xd)
+        if o > 0:
+            return reach - float(np.nanmax(np.abs(roll_offsets(p, t, x))))
         d = tangential_offsets(p, t, x, xd)
         return limit - float(np.nanmax(np.abs(d)))
 
@@ -112,7 +143,8 @@ def run_offsets(system, results, elements=None):
     """The largest |d_t| [m] over a run (`tangential_offsets` at every output point of
     ``results``, a run of ``system``) of each elastic contact element named in ``elements``
     (default: every user force of ``wheelset_contact`` in the system): {element: {"max_m",
-    "t_s", "wheel"}}, to check a run that had no `validity_event` against OFFSET_LIMIT."""
+    "t_s", "wheel"}} (and "max_roll_rad", the largest |Δφ|, for an element with a roll
+    table), to check a run that had no `validity_event` against OFFSET_LIMIT."""
     from .contact import wheelset_contact
 
     names = [n for f in system.families if f.family == "user"
@@ -125,6 +157,7 @@ def run_offsets(system, results, elements=None):
         _, _, p, mi, mj = _element(system, name)
         p = np.ascontiguousarray(p, dtype=float)
         worst = (0.0, float(results.t[0]), None)
+        roll = 0.0
         for i, t in enumerate(results.t):
             system._kinematics(results.q[i], results.v[i])
             relative_frame_coordinates(mi, mj, system._mP, system._mA, system._mV, system._mW,
@@ -133,5 +166,9 @@ def run_offsets(system, results, elements=None):
             k = int(np.nanargmax(d))
             if d[k] > worst[0]:
                 worst = (float(d[k]), float(t), ("left", "right")[k])
+            if p[21] > 0:
+                roll = max(roll, float(np.nanmax(np.abs(roll_offsets(p, t, x)))))
         out[name] = {"max_m": worst[0], "t_s": worst[1], "wheel": worst[2]}
+        if p[21] > 0:
+            out[name]["max_roll_rad"] = roll
     return out

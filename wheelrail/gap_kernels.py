@@ -69,9 +69,21 @@ def cubic_piece(t, c, l, x):
 
 @njit(cache=True)
 def bspline_value(t, c, x):
-    """Value at ``x`` of the cubic B-spline with knots ``t`` and coefficients ``c``."""
+    """Value at ``x`` of the cubic B-spline with knots ``t`` and coefficients ``c``; the knot
+    interval found by bisection (the same interval as ``knot_interval``'s walk)."""
     n = c.shape[0]
-    return cubic_piece(t, c, knot_interval(t, n, x, (n + 3) // 2), x)
+    if x >= t[n]:
+        return cubic_piece(t, c, n - 1, x)
+    if x < t[4]:
+        return cubic_piece(t, c, 3, x)
+    lo, hi = 4, n      # t[lo] <= x < t[hi]
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if t[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    return cubic_piece(t, c, lo, x)
 
 
 @njit(cache=True)

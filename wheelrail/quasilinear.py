@@ -84,4 +84,5 @@ def describing_function(params, x, amplitude, kind="sine"):
     gains = describing_gains(y, f, y_bar, amplitude, kind)
     at_bar = np.array([np.interp(y_bar, y, f[:, k]) for k in range(f.shape[1])])
     table[:, KINEMATIC_COLUMNS] = at_bar + np.outer(y - y_bar, gains)
+    p[21] = 0.0  # a roll table (off the two-point pose) is not quasi-linearized: the lateral one
     return p

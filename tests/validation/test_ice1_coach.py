@@ -197,19 +197,40 @@ def test_a_cached_run_is_keyed_by_the_model_and_settings(monkeypatch):
     assert v.case_key("elastomers", 3) != key
 
 
+def test_the_key_follows_the_code_not_its_documentation(tmp_path):
+    """validation/code_key.py: a changed docstring, comment or layout keeps a file's digest,
+    a changed statement changes it."""
+    from validation import code_key as v
+
+    f = tmp_path / "m.py"
+    f.write_text('"""Module."""\n\ndef f(x):\n    """Doc."""\n    return x + 1\n')
+    d = v.code_digest(f)
+    f.write_text('"""Other."""\n# a comment\ndef f(x):\n    """Changed."""\n'
+                 '    return (x\n            + 1)\n')
+    assert v.code_digest(f) == d
+    f.write_text('"""Module."""\n\ndef f(x):\n    """Doc."""\n    return x + 2\n')
+    assert v.code_digest(f) != d
+
+
 def test_a_run_ended_by_the_validity_event_is_named_and_kept_out():
     """A run that stops before its scenario's end names the wheelset whose terminal event
-    (wheelrail/contact_validity.py) fired, in WHEELSETS order; a full run is not flagged."""
+    fired (the roll-table range of wheelrail/contact_validity.py, then the lateral table
+    limit, each in WHEELSETS order) and why; a full run is not flagged."""
     t = T[:1000]
     n = t.size
     full = fmbs.results.Results.from_arrays(T, np.zeros((T.size, 1)), np.zeros((T.size, 1)),
                                             None, {}, {"events": [[], [], [], []]})
     assert val.ended_early(full, 4.0) is None
     cut = fmbs.results.Results.from_arrays(t, np.zeros((n, 1)), np.zeros((n, 1)), None, {},
-                                           {"events": [[], [0.999], [], []]})
+                                           {"events": [[], [0.999], [], [], [], [], [], []]})
     e = val.ended_early(cut, 4.0)
     assert e["wheelset"] == "12" and e["t_s"] == pytest.approx(0.999) and e["t_end_s"] == 4.0
-    assert "3 mm" in e["reason"]
+    assert "10 mrad" in e["reason"]
+    lateral = fmbs.results.Results.from_arrays(t, np.zeros((n, 1)), np.zeros((n, 1)), None,
+                                               {}, {"events": [[], [], [], [], [], [], [0.9],
+                                                               []]})
+    e = val.ended_early(lateral, 4.0)
+    assert e["wheelset"] == "21" and "12 mm laterally" in e["reason"]
 
 
 def test_available_loads_the_files_as_they_are_and_names_the_stale(tmp_path, monkeypatch):

@@ -1,0 +1,114 @@
+"""The roll table (wheelrail/roll_table.py): the elastic contact's penetration off the two-point
+pose against the exact contact search of wheelrail/geometry.py, on S1002 / UIC60 1:40."""
+
+import numpy as np
+import pytest
+
+from wheelrail import contact, contact_validity, geometry, profiles, roll_table
+
+ROLL = 0.010
+
+
+@pytest.fixture(scope="module")
+def setup():
+    g = geometry.WheelsetGeometry(profiles.s1002(), profiles.uic60_1in40(), gauge=1.435)
+    tab = geometry.contact_table(g, y_max=0.010, n=101)
+    rt = roll_table.roll_table(g, tab, roll_range=ROLL, n_roll=21)
+    p_roll = contact.pack_table(tab, mu=0.4, damping=0.0, creep="linear", roll_table=rt)
+    p_first = contact.pack_table(tab, mu=0.4, damping=0.0, creep="linear")
+    return g, tab, rt, p_roll, p_first
+
+
+def penetration(p, y, z, roll):
+    """(left, right) penetrations along the normal [m] and the contact angles of the element."""
+    out = np.zeros((2, contact.N_OUT))
+    contact.evaluate(np.array([0.0, y, z, roll, 0.0, 0.0]), np.zeros(9), p, np.zeros(6), out)
+    return out[:, 9], out[:, 6]
+
+
+def test_penetration_off_the_pose_is_the_contact_search(setup):
+    """At 300 random poses (|y| ≤ 9 mm, |Δφ| ≤ 8 mrad), each wheel pressed 0.1 mm into its rail
+    by the exact search: the element's vertical penetration is that 0.1 mm to 1e-8 m at 97 %
+    of them and within 50 µm at all (where a slot's interpolated point is off its local
+    minimum by more than the search interval: the contact jumps there within one cell)."""
+    g, tab, _, p, _ = setup
+    rng = np.random.default_rng(7)
+    err = []
+    for _ in range(150):
+        y = rng.uniform(-0.009, 0.009)
+        dphi = rng.uniform(-0.8 * ROLL, 0.8 * ROLL)
+        phi = np.interp(y, tab.y, tab.roll) + dphi
+        for side, s in ((0, 1), (1, -1)):
+            gap = g.min_gap(s, y, phi)[1]
+            other = g.min_gap(-s, y, phi)[1]
+            if other < gap:   # the other wheel would press deeper: lift it clear
+                continue
+            pen, delta = penetration(p, y, -gap - 1e-4, phi)
+            err.append(pen[side] / np.cos(delta[side]) - 1e-4)
+    err = np.abs(err)
+    assert len(err) > 100
+    assert np.mean(err < 1e-8) > 0.97
+    assert err.max() < 5e-5
+
+
+def test_flange_roll_against_the_first_order_distance(setup):
+    """The mechanism of tests/wheelrail/test_contact_validity.py: the right wheel at its
+    flange (δ = 70°, y = −6.4 mm), the wheelset rolled by 10 mrad keeping the left wheel's
+    first-order distance. The contact search finds the right wheel mm deep in its rail; the
+    roll table's vertical penetration is that depth to 1e-8 m, the lateral table's
+    first-order one less than a fifth of it."""
+    g, tab, _, p_roll, p_first = setup
+    y = -0.0064
+    i = {k: np.interp(y, tab.y, getattr(tab, k)) for k in ("r_left", "delta_left", "yt_left")}
+    cL, sL = np.cos(i["delta_left"]), np.sin(i["delta_left"])
+    dphi = 0.01
+    z = np.interp(y, tab.y, tab.z) - 4e-5 - (i["yt_left"] - y - i["r_left"] * sL / cL) * dphi
+    phi = np.interp(y, tab.y, tab.roll) + dphi
+    exact = -(z + g.min_gap(-1, y, phi)[1])
+    pen_r, d_r = penetration(p_roll, y, z, phi)
+    pen_f, d_f = penetration(p_first, y, z, phi)
+    assert exact > 3e-3
+    assert pen_r[1] / np.cos(d_r[1]) == pytest.approx(exact, abs=1e-8)
+    assert pen_f[1] / np.cos(d_f[1]) < 0.2 * exact
+
+
+def test_at_the_two_point_pose_the_tables_agree(setup):
+    """On the lateral grid, at the two-point pose (z0, φ0) pressed 50 µm: both elements give
+    the same penetration (1e-9 m) and contact angle of the first point of each wheel."""
+    _, tab, _, p_roll, p_first = setup
+    for k in range(5, tab.y.size - 5, 9):
+        if tab.n_left[k] > 1 or tab.n_right[k] > 1:
+            continue
+        y, z0, phi0 = tab.y[k], tab.z[k], tab.roll[k]
+        pen_r, d_r = penetration(p_roll, y, z0 - 5e-5, phi0)
+        pen_f, d_f = penetration(p_first, y, z0 - 5e-5, phi0)
+        np.testing.assert_allclose(pen_r, pen_f, atol=1e-9)
+        np.testing.assert_allclose(d_r, d_f, atol=1e-9)
+
+
+def test_validity_event_is_the_roll_range(setup):
+    """With a roll table the element holds up to its roll range: `roll_offsets` is the roll
+    from each wheel's two-point roll."""
+    _, tab, _, p, _ = setup
+    k = 70
+    x = np.array([0.0, tab.y[k], tab.z[k], tab.roll[k] + 0.004, 0.0, 0.0])
+    np.testing.assert_allclose(contact_validity.roll_offsets(p, 0.0, x), [0.004, 0.004],
+                               atol=1e-12)
+    o = int(p[21])
+    assert roll_table.roll_offset_range(p, o) == pytest.approx((-ROLL, ROLL))
+
+
+def test_bad_input_is_named(setup):
+    g, tab, rt, p, _ = setup
+    with pytest.raises(ValueError, match="n_roll"):
+        roll_table.roll_table(g, tab, n_roll=20)
+    with pytest.raises(ValueError, match="roll_range"):
+        roll_table.roll_table(g, tab, roll_range=-0.01)
+    with pytest.raises(ValueError, match="elastic contact"):
+        contact.pack_table(tab, mu=0.4, damping=0.0, wheels="left", normal="constraint",
+                           roll_table=rt)
+    other = geometry.contact_table(g, y_max=0.010, n=51)
+    with pytest.raises(ValueError, match="lateral grid"):
+        contact.pack_table(other, mu=0.4, damping=0.0, roll_table=rt)
+    with pytest.raises(ValueError, match="roll table"):
+        contact.pack_sections([p, p], [0.0, 1.0])
