@@ -34,6 +34,14 @@ in two-point contact. Then
   laterally as functions of the wheelset's track coordinate: each wheel's table entry is taken
   at its displacement relative to its rail, the penetration adds the rail height, and the
   rail's slopes y′, z′ enter the creepages and the penetration rate (V z′);
+- a roll table (optional, ``pack(..., roll_table=...)``, wheelrail/roll_table.py): each
+  wheel's contact points and their vertical gaps from the contact search off the two-point
+  pose, on a grid of the wheel's lateral displacement relative to its rail and the roll
+  offset Δφ = φ − φ0(y); the gap of each point is refined in the run by Brent's search near
+  its interpolated place, so the penetration δn = −(z − z_rail + G(y, φ)) cos δ is exact in
+  height and roll, and the damping acts on the normal approach −(v_P · n). Without it, the
+  first-order distance above holds only near the two-point pose
+  (wheelrail/contact_validity.py);
 - a moving track marker (optional, ``pack(..., track_frame=...)``, wheelrail/track_frame.py):
   on curved and canted track marker i rides on a frame that follows the centre line at speed
   V; the creepages then use the wheel velocity relative to the rails at rest in the world
@@ -756,23 +764,36 @@ def pack_table(table, *, mu, damping, E=2.1e11, nu=0.28, creep="fastsim", v_min=
 
 def table_limit_event(system, element, margin=0.0):
     """A terminal ``fmbs.Event`` for ``simulate(..., events=[...])`` that stops the run when
-    the wheelset of ``element`` leaves its contact table laterally (flange climbing and
+    a wheel of ``element`` leaves its contact table laterally (flange climbing and
     derailment lie beyond it; inside, the element clamps the table and would go on with wrong
-    geometry). The event value is the lateral distance to the table edge minus ``margin`` [m].
-    """
+    geometry). The event value is the smallest lateral distance [m] of a wheel's displacement
+    relative to its rail (the element's irregularities shift the rails) to the table edge,
+    minus ``margin`` [m]."""
     import fmbs
     from fmbs.forces.bushing import relative_frame_coordinates
 
     _, _, p, mi, mj = _element(system, element)
+    p = np.ascontiguousarray(p, dtype=float)
     y_lo = p[1]
     y_hi = p[1] + p[2] * (p[0] - 1)
     x = np.zeros(6)
     xd = np.zeros(9)
+    rail = np.zeros(8)
+    only = int(p[12])
 
     def distance(t, q, v, lam):
         system._kinematics(q, v)
         relative_frame_coordinates(mi, mj, system._mP, system._mA, system._mV, system._mW, x, xd)
-        return min(x[1] - y_lo, y_hi - x[1]) - margin
+        _, _, s_track = wheelset_velocities(p, t, x, xd)
+        _rail_offsets(p, s_track, rail)
+        if p[20] > 0 and int(p[20]) + 12 <= p.size:
+            _input_offsets(p, 1.0, rail)
+        d = np.inf
+        for side in range(2):
+            if only == 0 or side == only - 1:
+                yr = x[1] - rail[2 + side]
+                d = min(d, yr - y_lo, y_hi - yr)
+        return d - margin
 
     return fmbs.Event(distance, terminal=True, direction=-1)
 
