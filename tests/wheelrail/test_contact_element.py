@@ -7,6 +7,7 @@ import fmbs
 from validation import klingel
 from wheelrail import contact
 from wheelrail.contact_channels import add_rigid_contact
+from wheelrail.irregularities import RAIL_CHANNELS, IrregularityProfile
 
 R0, E0 = 0.46, 0.75  # nominal rolling radius, half the contact-point distance [m]
 
@@ -99,7 +100,6 @@ def test_rail_irregularities_move_the_contact():
     follow the rails vertically but the roll also moves them laterally by r φ, so each
     penetration changes by s r φ sin δ (s = +1 left; 1e-12 m). A lateral rail slope y' at
     speed V gives the lateral creepage −y' cos δ."""
-    from wheelrail.irregularities import RAIL_CHANNELS, IrregularityProfile
 
     def forces(channels, x, xd=None):
         irr = IrregularityProfile(-20.0, 1.0, np.tile(channels, (40, 1)), RAIL_CHANNELS)
@@ -148,6 +148,27 @@ def test_leaving_the_table_stops_the_run_with_an_event():
     assert res.info["events"] and res.t[-1] < 2.0
     y = res.q[-1, 1]
     assert y == pytest.approx(0.019, abs=2e-4)
+
+
+def test_the_table_limit_is_relative_to_the_rails():
+    """Rails shifted 15 mm to the left (an alignment deviation): a wheelset 16 mm left of the
+    track marker is 1 mm from the rails' centre, 19 mm inside the ±20 mm table (the event
+    value); a wheelset on the track marker is 5 mm from the table's right end."""
+    values = np.zeros((40, 4))
+    values[:, 2] = values[:, 3] = 0.015
+    irr = IrregularityProfile(-20.0, 1.0, values, RAIL_CHANNELS)
+    m = fmbs.Model("shifted", gravity=(0, 0, -9.81))
+    ws = m.add_body("wheelset", mass=1500.0, inertia=(800.0, 100.0, 800.0), spin_axis="y",
+                    position=(0, 0.016, R0), free=True)
+    c = ws.add_marker("c")
+    m.add_user_force("contact", m.ground.add_marker("track", position=(0, 0, R0)), c,
+                     contact.wheelset_contact, params=cone_params(0.05, irregularities=irr))
+    s = m.finalize(keep=("wheelset",))
+    ev = contact.table_limit_event(s, "contact")
+    assert ev.fun(0.0, s.q0, s.v0, np.zeros(0)) == pytest.approx(0.019, abs=1e-12)
+    q = s.q0.copy()
+    q[1] = 0.0
+    assert ev.fun(0.0, q, s.v0, np.zeros(0)) == pytest.approx(0.005, abs=1e-12)
 
 
 def test_two_point_contact_on_s1002():
