@@ -285,25 +285,13 @@ def half_sine(case, V, runs, *, rerun=False, keep_trace=False, distance=RUN_AFTE
     times = res.info.get("events") or [[]] * len(events)
     fired = [n for n, t in zip(contacts, times) if len(t)]
     off = [n for n, t in zip(contacts, times[len(contacts):]) if len(t)]
-    if off and not fired:   # climbed past the flange
-        out = {"speed_m_s": V, "stable": False, "contact_valid": True, "flange_climb": True,
-               "ended_at_s": float(res.t[-1]), "wheelset_contact": off[0],
-               "max_lateral_m": FLANGE_CLIMB, "rate": None, "channel": None,
-               "frequency_hz": None, "wall_s": time.perf_counter() - t0, "fingerprint": fp}
-        if keep_trace:
-            out["t"] = [float(x) for x in res.t]
-            out["psi"] = {c: [float(x) for x in res.channel(c)] for c in res.names()
-                          if c.endswith(ANGLE_OF_ATTACK)}
-            out["t_deviation_end"] = end / V
-        runs[key] = out
-        _save(runs, OUT / "runs.json")
-        print(f"  {case} at {V:.2f} m/s: {off[0]} ran off the contact table (flange climb) "
-              f"at {res.t[-1]:.3f} s", flush=True)
-        return out
-    if fired:   # beyond the roll table: no decay to measure, no verdict
-        out = {"speed_m_s": V, "stable": None, "contact_valid": False, "flange_climb": None,
-               "ended_at_s": float(res.t[-1]), "wheelset_contact": fired[0],
-               "max_lateral_m": None, "rate": None, "channel": None, "frequency_hz": None,
+    if fired or off:   # ended early: no decay to measure
+        climb = not fired   # off the lateral table: past the flange, unstable
+        which = fired[0] if fired else off[0]
+        out = {"speed_m_s": V, "stable": False if climb else None, "contact_valid": climb,
+               "flange_climb": True if climb else None, "ended_at_s": float(res.t[-1]),
+               "wheelset_contact": which, "max_lateral_m": FLANGE_CLIMB if climb else None,
+               "rate": None, "channel": None, "frequency_hz": None,
                "wall_s": time.perf_counter() - t0, "fingerprint": fp}
         if keep_trace:
             out["t"] = [float(x) for x in res.t]
@@ -312,8 +300,10 @@ def half_sine(case, V, runs, *, rerun=False, keep_trace=False, distance=RUN_AFTE
             out["t_deviation_end"] = end / V
         runs[key] = out
         _save(runs, OUT / "runs.json")
-        print(f"  {case} at {V:.2f} m/s: {fired[0]} rolled beyond its roll table at "
-              f"{res.t[-1]:.3f} s (deviation ends at {end / V:.3f} s)", flush=True)
+        what = "ran off the contact table (flange climb)" if climb else \
+            "rolled beyond its roll table"
+        print(f"  {case} at {V:.2f} m/s: {which} {what} at {res.t[-1]:.3f} s (deviation "
+              f"ends at {end / V:.3f} s)", flush=True)
         return out
     names = [c for c in res.names() if c.endswith(ANGLE_OF_ATTACK)]
     decays = {c: decay(res.t, res.channel(c), end / V) for c in names}

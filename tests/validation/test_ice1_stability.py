@@ -108,15 +108,12 @@ def test_cache_is_keyed_by_the_model(monkeypatch, tmp_path):
     monkeypatch.undo()
     assert ice1_stability.fingerprint("elastomers") == fp
 
-    import importlib.util
+    from validation.code_key import code_digest
 
     def digest(name, text):
         path = tmp_path / f"{name}.py"
         path.write_text(text)
-        spec = importlib.util.spec_from_file_location(name, path)
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        return ice1_stability._code_digest(module)
+        return code_digest(path)
 
     a = digest("m_a", '"""doc"""\nK = 1.0\n\n\ndef f():\n    """f."""\n    return K\n')
     b = digest("m_b", '"""other"""\nK = 1.0  # note\n\n\ndef f():\n    return K\n')
@@ -133,8 +130,9 @@ def test_bad_adaptation_and_speed_are_refused():
 
 def test_a_run_beyond_the_table_contact_gives_no_critical_speed(monkeypatch):
     """The bisection interpolates σ between the stable and unstable runs (σ = v − 80 m/s here:
-    80 m/s to NONLINEAR_TOL); a run that leaves the validity of the table contact
-    (stable None, wheelrail/contact_validity.py) ends it without a speed and says where."""
+    80 m/s to NONLINEAR_TOL); a run that leaves the roll table (stable None,
+    wheelrail/contact_validity.py) ends it without a speed and says where; with unstable runs
+    that climbed the flange (no σ) the speed is the middle of the final bracket."""
     def fake(limit):
         def half_sine(case, V, runs, rerun=False, distance=None, keep_trace=False):
             if V >= limit:
@@ -151,3 +149,18 @@ def test_a_run_beyond_the_table_contact_gives_no_critical_speed(monkeypatch):
     r = ice1_stability.nonlinear_critical("elastomers", 70.0, 85.0, {})
     assert r["critical_speed_kmh"] is None
     assert "contact_11" in r["note"] and "validity" in r["note"]
+
+    def climbs(case, V, runs, rerun=False, distance=None, keep_trace=False):
+        # above 80 m/s the leading wheelset runs off the lateral table: unstable, no σ
+        if V >= 80.0:
+            return {"speed_m_s": V, "stable": False, "rate": None, "channel": None,
+                    "frequency_hz": None}
+        return {"speed_m_s": V, "stable": True, "rate": V - 80.0, "channel": "c",
+                "frequency_hz": 5.0}
+
+    monkeypatch.setattr(ice1_stability, "half_sine", climbs)
+    r = ice1_stability.nonlinear_critical("elastomers", 70.0, 85.0, {})
+    lo, hi = r["bracket_kmh"]
+    assert hi - lo <= 3.6 * ice1_stability.NONLINEAR_TOL + 1e-9
+    assert r["critical_speed_kmh"] == pytest.approx(0.5 * (lo + hi), rel=1e-12)
+    assert lo < 3.6 * 80.0 <= hi
