@@ -155,7 +155,8 @@ def run_case(adaptation, k, *, short=False, track="flexible", rerun=False, out=O
     """Run (or reuse) one case; returns the path of its finished results file. A finished
     run is reused only while its key (:func:`case_key`, in ``<file>.key``) is the current
     one: a changed model or setting reruns it (the old file stays until the new one has
-    finished)."""
+    finished). A run stopped by SIGTERM or Ctrl-C leaves ``<file>.part.interrupted.h5`` and
+    its key in ``<file>.part.key`` (:func:`interrupted_path`)."""
     path = case_path(adaptation, k, short=short, track=track, out=out)
     key = case_key(adaptation, k, short=short, track=track)
     key_file = path.with_suffix(".key")
@@ -172,11 +173,19 @@ def run_case(adaptation, k, *, short=False, track="flexible", rerun=False, out=O
     # run that stays within them is the same without the events, so they are not in the key
     events = [contact_validity.validity_event(system, f"contact_{w}") for w in WHEELSETS]
     events += [contact.table_limit_event(system, f"contact_{w}") for w in WHEELSETS]
+    part_key = tmp.with_suffix(".key")
+    part_key.write_text(key + "\n")
     fmbs.simulate(system, sc.t_end, formulation="ggl", dt_out=DT_OUT, out=tmp, events=events,
                   **TOLERANCES)
     os.replace(tmp, path)
     key_file.write_text(key + "\n")
+    part_key.unlink()
     return path
+
+
+def interrupted_path(path):
+    """(the interrupted run's file, its key file) of the case file ``path``."""
+    return path.with_suffix(".part.interrupted.h5"), path.with_suffix(".part.key")
 
 
 def box_names(bogie):
@@ -427,36 +436,50 @@ def plot_runs(elastomer_runs, bearing_runs, out=OUT):
 # ---------------------------------------------------------------- report
 
 def load_cases(*, short=False, rerun=False, track="flexible", out=OUT, available=False):
-    """({adaptation: {scenario: Results}}, stale case names): every case run or reused
-    (:func:`run_case`), or with ``available`` the files as they are, none run, and the names
-    of those whose key is not the current one."""
+    """({adaptation: {scenario: Results}}, stale case names, partial case names): every case
+    run or reused (:func:`run_case`), or with ``available`` the files as they are, none run:
+    the names of those whose key is not the current one, and the interrupted runs of the
+    current key used where no current finished run exists (their first part of the
+    scenario)."""
     runs = {a: {} for a in ice1_coach.ADAPTATIONS}
-    stale = []
+    stale, partial = [], []
     for a in ice1_coach.ADAPTATIONS:
         for k in SCENARIOS:
             path = case_path(a, k, short=short, track=track, out=out)
             if available:   # the files as they are, none run; a file of another key is named
+                key = case_key(a, k, short=short, track=track)
+
+                def current(key_file):
+                    return key_file.exists() and key_file.read_text().strip() == key
+
+                cut, cut_key = interrupted_path(path)
+                if not current(path.with_suffix(".key")) and cut.exists() and current(cut_key):
+                    partial.append(f"{a}_s{k}")
+                    runs[a][k] = fmbs.Results.load(cut)
+                    continue
                 if not path.exists():
                     continue
-                key_file = path.with_suffix(".key")
-                if (not key_file.exists() or key_file.read_text().strip()
-                        != case_key(a, k, short=short, track=track)):
+                if not current(path.with_suffix(".key")):
                     stale.append(f"{a}_s{k}")
                 runs[a][k] = fmbs.Results.load(path)
                 continue
             runs[a][k] = fmbs.Results.load(run_case(a, k, short=short, track=track,
                                                     rerun=rerun, out=out))
-    return runs, stale
+    return runs, stale, partial
 
 
 def run(*, short=False, rerun=False, track="flexible", out=OUT, plots=True, available=False):
     """Every case (run or reused; ``available``: only the finished files, none run) and the
     comparison as a JSON-ready dict."""
-    runs, stale = load_cases(short=short, rerun=rerun, track=track, out=out,
-                             available=available)
+    runs, stale, partial = load_cases(short=short, rerun=rerun, track=track, out=out,
+                                      available=available)
     scen = {k: ice1_coach.scenario(k, short=short) for k in SCENARIOS}
+    # an interrupted run is valid up to its end: its part of the scenario stays in the tables
+    cut = {f"{a}_s{k}": {"t_s": float(runs[a][k].t[-1]), "t_end_s": float(scen[k].t_end)}
+           for a in runs for k in runs[a] if f"{a}_s{k}" in partial}
     ended = {f"{a}_s{k}": ended_early(runs[a][k], scen[k].t_end) for a in runs
-             for k in sorted(runs[a]) if ended_early(runs[a][k], scen[k].t_end)}
+             for k in sorted(runs[a]) if f"{a}_s{k}" not in cut
+             and ended_early(runs[a][k], scen[k].t_end)}
     for case in ended:
         a, k = case.rsplit("_s", 1)
         del runs[a][int(k)]  # a part of a scenario is no scenario: left out of the tables
@@ -476,7 +499,7 @@ def run(*, short=False, rerun=False, track="flexible", out=OUT, plots=True, avai
          "rtf": {a: run_speed(runs[a][3]) for a in ice1_coach.ADAPTATIONS if 3 in runs[a]},
          "track": track, "short": short, "t_skip_s": T_SKIP,
          "cases": {a: sorted(runs[a]) for a in runs}, "ended_early": ended,
-         "stale_cases": stale,
+         "stale_cases": stale, "partial_cases": cut,
          "run_checks": {f"{a}_s{k}": run_check(res) for a in runs
                         for k, res in sorted(runs[a].items())},
          "differences": list(DIFFERENCES)}
@@ -499,6 +522,9 @@ def _print(r):
     for case, e in r["ended_early"].items():
         print(f"ENDED {case} at {e['t_s']:.3f} of {e['t_end_s']:.1f} s: {e['reason']}; left "
               "out of the tables")
+    for case, e in r["partial_cases"].items():
+        print(f"PARTIAL {case}: interrupted at {e['t_s']:.2f} of {e['t_end_s']:.1f} s; its "
+              "figures are those of that first part of the scenario")
     for table, sc in r["tables"].items():
         element, bogie, _ = TABLES[table]
         print(f"\nTable {table}: {element}, {'front' if bogie == 1 else 'rear'} bogie — "

@@ -126,11 +126,10 @@ SIMULATION = dict(formulation="ggl", rtol=1e-5, atol=1e-7, atol_v=1e-5, keep_jac
 #: the end of the contact table (ice1_coach.contact_table), where the contact angle of
 #: S1002 on UIC60 1:40 is down to 39° from its 70° at 6.4 mm; such a run counts as unstable
 FLANGE_CLIMB = 0.012
-#: first bracket [km/h] of the nonlinear bisection per case, from earlier half-sine runs of the
-#: same reading before the contact-validity events (recovered at 270, flanged repeatedly at
-#: 288 km/h); each end is run and checked (lowered or raised until it holds), so it sets the
-#: cost, not the result
-NONLINEAR_BRACKET_KMH = {"elastomers": (270.0, 288.0)}
+#: first bracket [km/h] of the nonlinear bisection per case: the paper's unstable speed (which
+#: the roll-table contact runs stable) and the linear critical speed's neighbourhood; each end
+#: is run and checked (lowered or raised until it holds), so it sets the cost, not the result
+NONLINEAR_BRACKET_KMH = {"elastomers": (392.0, 440.0)}
 #: a root with a damped frequency below this [Hz] is real (not an oscillation)
 MIN_FREQUENCY = 1e-3
 #: the paper: stable at 360 km/h, unstable at 392 km/h (§5.3.4); base critical speed "in the

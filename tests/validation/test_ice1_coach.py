@@ -235,7 +235,8 @@ def test_a_run_ended_by_the_validity_event_is_named_and_kept_out():
 
 def test_available_loads_the_files_as_they_are_and_names_the_stale(tmp_path, monkeypatch):
     """--available runs nothing: a file whose key is not the current one is loaded and named
-    stale, a missing case is left out."""
+    stale, a missing case is left out, an interrupted run of the current key is loaded and
+    named partial where no current finished run exists."""
     def no_run(*args, **kwargs):
         raise AssertionError("--available must not run a case")
 
@@ -247,6 +248,17 @@ def test_available_loads_the_files_as_they_are_and_names_the_stale(tmp_path, mon
     old = val.case_path("elastomers", 2, out=tmp_path)
     res.save(old)
     old.with_suffix(".key").write_text("0123456789abcdef\n")
-    runs, stale = val.load_cases(out=tmp_path, available=True)
-    assert sorted(runs["bearings"]) == [3] and sorted(runs["elastomers"]) == [2]
-    assert stale == ["elastomers_s2"]
+    # an interrupted run of the current key stands in for a stale finished one
+    stale_1 = val.case_path("bearings", 1, out=tmp_path)
+    res.save(stale_1)
+    stale_1.with_suffix(".key").write_text("0123456789abcdef\n")
+    cut, cut_key = val.interrupted_path(stale_1)
+    fake_results({}).save(cut)
+    cut_key.write_text(val.case_key("bearings", 1) + "\n")
+    # ... but not one of another key
+    cut2, cut2_key = val.interrupted_path(val.case_path("elastomers", 1, out=tmp_path))
+    fake_results({}).save(cut2)
+    cut2_key.write_text("0123456789abcdef\n")
+    runs, stale, partial = val.load_cases(out=tmp_path, available=True)
+    assert sorted(runs["bearings"]) == [1, 3] and sorted(runs["elastomers"]) == [2]
+    assert stale == ["elastomers_s2"] and partial == ["bearings_s1"]
