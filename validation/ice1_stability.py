@@ -331,23 +331,15 @@ def half_sine(case, V, runs, *, rerun=False, keep_trace=False, distance=RUN_AFTE
 
 def nonlinear_critical(case, v_low, v_high, runs, rerun=False):
     """The nonlinear critical speed [m/s] of ``case`` from the guesses ``v_low`` (lowered by
-    ×0.85 until stable) and ``v_high`` (raised by ×1.15 until unstable) [m/s], bisected to
-    NONLINEAR_TOL and interpolated in σ (runs of BISECTION_RUN_AFTER beyond the deviation)."""
-    class Beyond(Exception):
-        """A run left the validity of the table contact: no verdict at that speed."""
-
+    ×0.85 until stable) and ``v_high`` (raised by ×1.15 until not stable) [m/s], bisected to
+    NONLINEAR_TOL and interpolated in σ (runs of BISECTION_RUN_AFTER beyond the deviation).
+    A run that rolls a wheelset beyond its roll table has no verdict: the bisection then
+    narrows the speeds between the last stable run and the lowest such one, and reports both
+    when no unstable run lies between them."""
     def at(v):
-        r = half_sine(case, v, runs, rerun=rerun, distance=BISECTION_RUN_AFTER)
-        if r["stable"] is None:
-            raise Beyond(f"at {3.6 * v:.0f} km/h {r['wheelset_contact']} rolls beyond its "
-                         f"roll table at {r['ended_at_s']:.3f} s "
-                         "(wheelrail/contact_validity.py)")
-        return r
+        return half_sine(case, v, runs, rerun=rerun, distance=BISECTION_RUN_AFTER)
 
-    try:
-        return _bisect(case, at, v_low, v_high)
-    except Beyond as exc:
-        return {"critical_speed_kmh": None, "note": str(exc)}
+    return _bisect(case, at, v_low, v_high)
 
 
 def _bisect(case, at, v_low, v_high):
@@ -355,7 +347,7 @@ def _bisect(case, at, v_low, v_high):
     lo = at(v_low)
     while not lo["stable"]:
         if lo["speed_m_s"] * 0.85 < GRID[0]:
-            raise ValueError(f"ice1_stability: '{case}' unstable after the deviation down to "
+            raise ValueError(f"ice1_stability: '{case}' not stable after the deviation down to "
                              f"{lo['speed_m_s']:.1f} m/s.")
         lo = at(0.85 * lo["speed_m_s"])
     hi = at(max(v_high, 1.05 * lo["speed_m_s"]))
@@ -371,6 +363,12 @@ def _bisect(case, at, v_low, v_high):
         else:
             hi = mid
     a, b = lo["speed_m_s"], hi["speed_m_s"]
+    if hi["stable"] is None:
+        return {"critical_speed_kmh": None, "stable_up_to_kmh": 3.6 * a,
+                "beyond_roll_table_kmh": 3.6 * b,
+                "note": f"stable up to {3.6 * a:.0f} km/h; at {3.6 * b:.0f} km/h "
+                        f"{hi['wheelset_contact']} rolls beyond its roll table at "
+                        f"{hi['ended_at_s']:.3f} s (wheelrail/contact_validity.py)"}
     # interpolated in σ; the middle of the bracket when the unstable run climbed the flange
     v = (a + b) / 2 if hi["rate"] is None else a + (b - a) * lo["rate"] / (lo["rate"] - hi["rate"])
     return {"critical_speed_kmh": float(3.6 * v), "bracket_kmh": [3.6 * a, 3.6 * b],
