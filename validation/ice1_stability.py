@@ -42,17 +42,16 @@ Measured (S1002/UIC60 1:40, linearized at y = 0; figures in result.json):
   the soft guidance (yaw stiffness of the wheelset in the frame 1.92e7 N m/rad against
   1.04e8 in adaptation 1) needs the yaw damping of the bogie, as adaptation 1 does less.
 - Adaptation 2, half-sine: the 15 mm, 20 m deviation at 100 m/s moves the rails 15 mm
-  sideways in 50 ms (14.8 m/s²); both readings hit the flange (normal forces of 1.5–3.5 MN
-  in the elastic contact). The runs now end where a wheel's contact point moves more than
-  3 mm along its profiles from the contact table's place (wheelrail/contact_validity.py:
-  the table's first-order penetration lets the wheelset sink into the rail at the flange),
-  and that happens during the deviation at 216, 270 and 288 km/h (0.13–0.16 s, the leading
-  wheelset); at 144 km/h the run stays valid. The earlier verdicts (recovers at 270 km/h,
-  flanges repeatedly at 288, derails at 360) came from past that limit, so this model gives
-  no nonlinear critical speed for the paper's test: `nonlinear_critical` returns None with
-  the speed and time where the contact left its validity. The paper's UM model passes
-  100 m/s "not enough to disturb the system from its balanced state": its contact (flange,
-  contact damping) or its wheelset guidance keeps the leading wheelset off the flange tip.
+  sideways in 50 ms (14.8 m/s²) and drives the leading wheelset onto its flange. With each
+  wheel's contact from the roll table (wheelrail/roll_table.py, exact off the two-point pose)
+  the coach recovers at 360 km/h (σ = −0.37 1/s) and at 392 km/h (σ = −0.31 1/s), and the
+  bisection finds the nonlinear critical speed at 398 km/h (398 stable, 404 and 416 km/h
+  unstable, the rear bogie hunting at 7.8 Hz); at 440 km/h wheelset 21 rolls beyond the
+  table's ±10 mrad during the deviation (no verdict). The paper: stable at 360, unstable at
+  392 km/h. The contact's first-order distance of the lateral table, used before, let the
+  leading wheelset sink into the rail at its flange during the deviation from 216 km/h on;
+  a run that rolls a wheelset beyond the roll table still ends (`nonlinear_critical` then
+  narrows the speeds between the last stable run and the lowest such one).
 - Conicity: the linearization at y = 0 sees the local slope of the table, λ0 = 0.111
   (S1002 on UIC60 1:40 has two-point contact within ±0.2 mm of the centre); the 15 mm
   deviation drives the wheelsets to amplitudes where the harmonic conicity is 0.37 (1 mm),
