@@ -434,11 +434,11 @@ def _result(linear, figs, nonlinear):
     a1 = {case: {"linear_kmh": linear[case]["critical_speed_kmh"],
                  "nonlinear_kmh": nonlinear.get(case, {}).get("critical_speed_kmh"),
                  "mode": linear[case]["mode"]} for case in CASES
-          if CASES[case][0] == "bearings"}
+          if CASES[case][0] == "bearings" and case in linear}
     a2 = {case: {"linear_kmh": linear[case]["critical_speed_kmh"],
                  "nonlinear_kmh": nonlinear.get(case, {}).get("critical_speed_kmh"),
                  "mode": linear[case]["mode"]} for case in CASES
-          if CASES[case][0] == "elastomers"}
+          if CASES[case][0] == "elastomers" and case in linear}
     lin_e = linear["elastomers"]
     ref = kinematic_reference(lin_e["bracket_kmh"][1] / 3.6) if lin_e.get("bracket_kmh") else {}
     return {
@@ -468,26 +468,32 @@ def run(rerun=False, nonlinear_adaptation_1=False):
               else {})
     linear = {c: v for c, v in linear.items() if c in CASES}
     t0 = time.perf_counter()
-    for case in CASES:
-        if linear.get(case, {}).get("fingerprint") == fingerprint(case):
-            continue
-        png = OUT / f"root_locus_{case}.png" if case in ("elastomers", "adapted") else None
-        linear[case] = linear_part(case, png)
-        _save(linear, linear_path)
-        print(f"linear {case}: {linear[case]['critical_speed_kmh']} km/h, "
-              f"{linear[case]['mode']}", flush=True)
+
+    def linear_case(case):
+        if linear.get(case, {}).get("fingerprint") != fingerprint(case):
+            png = OUT / f"root_locus_{case}.png" if case in ("elastomers", "adapted") else None
+            linear[case] = linear_part(case, png)
+            _save(linear, linear_path)
+            print(f"linear {case}: {linear[case]['critical_speed_kmh']} km/h, "
+                  f"{linear[case]['mode']}", flush=True)
+
+    # the paper's adaptation first (its linear case, the half-sine runs and the bisection),
+    # the result saved after each further case: a long run reports what it has
+    linear_case("elastomers")
     figs = {f"{3.6 * V:.0f}": half_sine("elastomers", V, runs, rerun=rerun, keep_trace=True)
             for V in PAPER_SPEEDS}
     plot_fig24({f"{k} km/h": v for k, v in figs.items()}, OUT / "fig24_angle_of_attack.png")
     cases = ("elastomers", "base", "adapted") if nonlinear_adaptation_1 else ("elastomers",)
     nonlinear = {c: {"critical_speed_kmh": None, "note": "bisection pending"} for c in cases}
-    result = _result(linear, figs, nonlinear)
-    _save(result, path)  # the linear and half-sine figures before the long bisections
     for case in cases:
+        linear_case(case)
         # a subcritical Hopf bifurcation: the nonlinear critical speed at or below the linear
         v_lin = (linear[case]["critical_speed_kmh"] or 3.6 * GRID[-1]) / 3.6
         lo, hi = NONLINEAR_BRACKET_KMH.get(case, (0.8 * 3.6 * v_lin, 1.05 * 3.6 * v_lin))
         nonlinear[case] = nonlinear_critical(case, lo / 3.6, hi / 3.6, runs, rerun)
+        _save(_result(linear, figs, nonlinear), path)
+    for case in CASES:
+        linear_case(case)
         result = _result(linear, figs, nonlinear)
         _save(result, path)
     result["wall_s"] = time.perf_counter() - t0
