@@ -23,8 +23,9 @@ adaptation-1 changes (the paper's Fig. 14 against Fig. 17).
 
 Measured (S1002/UIC60 1:40, linearized at y = 0; figures in result.json):
 
-- Adaptation 1, linear: base 336 km/h (bogie lateral hunting, 6.5 Hz), coil shear alone
-  337 km/h, longitudinal dampers alone 375 km/h, both 377 km/h (bogie hunting, 4.9 Hz). The
+- Adaptation 1, linear: base 337 km/h (bogie lateral hunting, 6.5 Hz), coil shear alone
+  339 km/h, longitudinal dampers alone 377 km/h, both 379 km/h (bogie hunting, 4.9 Hz; this
+  version's runs, which linearize the roll table's contact: 336, 337, 375, 377 before). The
   paper's pattern (Fig. 14: "in the range of" 300 km/h; Fig. 17: higher) holds, and the
   dampers make the difference: the bogie's yaw damping (§5.2) is d_p = 4e6 N m s/rad in
   series with 2 a² d_x, a = 1.23 m: 1.5 kN m s/rad with d_x = 500 N s/m, 657 kN m s/rad with
