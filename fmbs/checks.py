@@ -6,7 +6,10 @@ array of them. A string ("500"), None, a bool, a complex number or any other obj
 ±inf and values out of range are a ``ValueError``. Nothing is converted silently.
 """
 
+import difflib
 import numbers
+import tomllib
+from pathlib import Path
 
 import numpy as np
 
@@ -92,3 +95,21 @@ def time_value(where, label, value):
                         f"(polynomial, ramp, harmonic, smooth_step, tabulated), got "
                         f"{_describe(value)}.")
     return constant(real(where, label, value))
+
+
+def did_you_mean(name, choices):
+    """" (did you mean 'x'?)" with the closest of ``choices`` to ``name``, or "" (difflib)."""
+    close = difflib.get_close_matches(str(name), list(choices), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def read_toml(path, what, error=ValueError):
+    """The dict of the TOML file ``path``; ``error`` names the file when it is missing
+    (``what``: what the file is, "campaign file") or not valid TOML."""
+    path = Path(path)
+    if not path.is_file():
+        raise error(f"{what} '{path}' not found.")
+    try:
+        return tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{path}: not valid TOML: {exc}") from None

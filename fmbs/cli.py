@@ -25,7 +25,6 @@ where in the model script they came from; ``--debug`` shows the traceback.
 """
 
 import argparse
-import difflib
 import importlib.metadata
 import importlib.util
 import os
@@ -34,6 +33,7 @@ import traceback
 from pathlib import Path
 
 from . import model_script
+from .checks import did_you_mean
 from .plotting import panel_selections
 
 EXIT_FAILED = 1
@@ -83,8 +83,7 @@ def run_config(module, args):
         raise CliError(f"{script}: SIMULATION must be a dict, got {type(config).__name__}.")
     unknown = [k for k in config if k not in SIMULATION_KEYS]
     if unknown:
-        close = difflib.get_close_matches(str(unknown[0]), SIMULATION_KEYS, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        hint = did_you_mean(unknown[0], SIMULATION_KEYS)
         raise CliError(f"{script}: SIMULATION has the unknown key {unknown[0]!r}{hint}; the "
                        f"keys are {', '.join(SIMULATION_KEYS)}.")
     config = dict(config)

@@ -44,7 +44,6 @@ TOML form (paths relative to the file; ``[grid]`` is the Cartesian product of it
 from __future__ import annotations
 
 import ast
-import difflib
 import hashlib
 import itertools
 import json
@@ -54,6 +53,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from ..checks import did_you_mean, read_toml
 
 __all__ = ["ANALYSES", "Campaign", "Case", "canonical_json", "case_key", "load_campaign"]
 
@@ -188,22 +189,15 @@ class Campaign:
 def load_campaign(path) -> Campaign:
     """The Campaign of a TOML file (module docstring), checked whole."""
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"campaign file '{path}' not found.")
-    try:
-        raw = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{path}: not valid TOML: {exc}") from None
+    raw = read_toml(path, "campaign file")
     return _build(raw, path.resolve().parent, str(path))
 
 
 def _unknown(keys, allowed, where):
     bad = [k for k in keys if k not in allowed]
     if bad:
-        close = difflib.get_close_matches(str(bad[0]), allowed, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise ValueError(f"{where}: unknown key {bad[0]!r}{hint}; the keys are "
-                         f"{', '.join(allowed)}.")
+        raise ValueError(f"{where}: unknown key {bad[0]!r}{did_you_mean(bad[0], allowed)}; "
+                         f"the keys are {', '.join(allowed)}.")
 
 
 def _table(raw, key, where):
@@ -417,9 +411,8 @@ def _mix(raw, names, file):
             raise ValueError(f"{where}: `{kind}` must be a table {{case name = share}}.")
         for n, s in shares.items():
             if n not in names:
-                close = difflib.get_close_matches(n, names, n=1)
-                hint = f" (did you mean {close[0]!r}?)" if close else ""
-                raise ValueError(f"{where}: `{kind}` names no case {n!r}{hint}.")
+                raise ValueError(f"{where}: `{kind}` names no case {n!r}"
+                                 f"{did_you_mean(n, names)}.")
             if not isinstance(s, (int, float)) or isinstance(s, bool) or not (
                     math.isfinite(s) and s >= 0):
                 raise ValueError(f"{where}: `{kind}.{n}` must be a number >= 0, got {s!r}.")

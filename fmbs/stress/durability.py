@@ -35,7 +35,6 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -43,6 +42,7 @@ import numpy as np
 
 import fatigue
 
+from ..checks import read_toml
 from .correction import MeanStressCorrection
 from .durability_model import ConfigError
 from .mix import SHARE_TOL, Condition, operational_mix
@@ -116,12 +116,7 @@ def read_config(config_or_path) -> Config:
         raw, file, base = config_or_path, "config", Path.cwd()
     else:
         file = Path(config_or_path)
-        if not file.is_file():
-            raise ConfigError(f"durability config '{file}' not found.")
-        try:
-            raw = tomllib.loads(file.read_text())
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"{file}: not valid TOML: {exc}") from None
+        raw = read_toml(file, "durability config", ConfigError)
         base = file.resolve().parent
     _keys("the top level", raw, "", file)
     model = "model" in raw
