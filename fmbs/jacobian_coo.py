@@ -50,6 +50,22 @@ def _put(out, rows, cols, e, i, j, value):
 
 
 @njit(cache=True)
+def _column(t, y, yp, args, yy, r0, r1, col, row_lo, row_hi, out, rows, cols, e, yp_only):
+    """Emit column ``col`` of rows [row_lo, row_hi) by a forward difference of the residual
+    (r0 at y, r1 at y perturbed in ``col``; zeros with ``yp_only``); the next entry index."""
+    step = 1.0
+    if not yp_only:
+        for i in range(y.size):
+            yy[i] = y[i]
+        yy[col] += np.sqrt(np.finfo(np.float64).eps) * max(1.0, abs(y[col]))
+        step = yy[col] - y[col]
+        residual_jit(t, yy, yp, args, r1)
+    for row in range(row_lo, row_hi):
+        e = _put(out, rows, cols, e, row, col, 0.0 if yp_only else (r1[row] - r0[row]) / step)
+    return e
+
+
+@njit(cache=True)
 def _mass_blocks(nb, nv_rigid, fl_body, fl_qoff, b, flex_of):
     """Indices of the mass-matrix block of body ``b``: its 6 velocities, and its modal ones
     if it is flexible (``flex_of[b]`` its flexible index, −1 if rigid)."""
@@ -124,15 +140,7 @@ def _emit(t, y, yp, cj, args, out, rows, cols, yp_only):
                              0.0 if yp_only else (r1[row] - r0[row]) / step)
     for col0 in range(2 * nf):    # modal coordinates and velocities: over all rows
         col = nq_rigid + col0 if col0 < nf else nq + nv_rigid + col0 - nf
-        if not yp_only:
-            for i in range(y.size):
-                yy[i] = y[i]
-            yy[col] += eps * max(1.0, abs(y[col]))
-            residual_jit(t, yy, yp, args, r1)
-        step = yy[col] - y[col]
-        for row in range(r0.size):
-            e = _put(out, rows, cols, e, row, col,
-                     0.0 if yp_only else (r1[row] - r0[row]) / step)
+        e = _column(t, y, yp, args, yy, r0, r1, col, 0, r0.size, out, rows, cols, e, yp_only)
     for i in range(nq):
         e = _put(out, rows, cols, e, i, i, cx)
     dyn = o_a if with_acc == 1 else o_v
@@ -168,16 +176,8 @@ def _emit(t, y, yp, cj, args, out, rows, cols, yp_only):
         if not yp_only:
             residual_jit(t, y, yp, args, r0)
         for k in range(m):
-            col = o_lam + k
-            if not yp_only:
-                for i in range(y.size):
-                    yy[i] = y[i]
-                yy[col] += eps * max(1.0, abs(y[col]))
-                residual_jit(t, yy, yp, args, r1)
-            step = yy[col] - y[col]
-            for row in range(dyn, dyn + nv):
-                e = _put(out, rows, cols, e, row, col,
-                         0.0 if yp_only else (r1[row] - r0[row]) / step)
+            e = _column(t, y, yp, args, yy, r0, r1, o_lam + k, dyn, dyn + nv, out, rows, cols,
+                        e, yp_only)
         if not yp_only:
             residual_jit(t, y, yp, args, r1)
     if ggl == 1:
