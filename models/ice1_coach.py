@@ -182,10 +182,14 @@ LATERAL_ACCELERATION = 0.654
 MAX_CANT = 0.160          # [m] EN 13803's recommended maximum on ballasted track
 CANT_RATE = 0.050         # [m/s] of the vehicle in a transition (assumed)
 #: roll offsets of the roll table [rad]: the finished scenario runs stay within about ±5 mrad of
-#: the two-point roll; a run that leaves ±10 mrad ends (contact_validity.validity_event)
-ROLL_RANGE = 0.010
-ROLL_POINTS = 41
-CONTACT_MODELS = ("roll", "table")
+#: the two-point roll; scenario 2 and the half-sine test at 440 km/h left ±10 mrad (a wheel
+#: lifted by 15 mm has rolled by 20 mrad); a run that leaves ±20 mrad ends
+#: (contact_validity.validity_event). 0.5 mrad spacing.
+ROLL_RANGE = 0.020
+ROLL_POINTS = 81
+CONTACT_MODELS = ("roll", "roll-continuous", "table")
+#: contact model -> the roll table's law of the second point (wheelrail/roll_table.py)
+SECOND_POINT = {"roll": "multi-hertz", "roll-continuous": "continuous"}
 START = 25.0              # track coordinate of the car centre at t = 0 [m]
 FADE_IN = 30.0            # irregularities faded in over the first metres [m]
 
@@ -209,8 +213,8 @@ def contact_table():
 @functools.lru_cache(maxsize=2)
 def contact_roll_table(table):
     """The roll table (wheelrail/roll_table.py: each wheel's contact off the two-point pose,
-    ±10 mrad of roll on 41 points) on the lateral grid of ``table``; built once per table
-    (about 6 s)."""
+    ±20 mrad of roll on 81 points) on the lateral grid of ``table``; built once per table
+    (about 12 s)."""
     return roll_table.roll_table(wheelset_geometry(), table, roll_range=ROLL_RANGE,
                                  n_roll=ROLL_POINTS)
 
@@ -335,9 +339,14 @@ def build_model(adaptation="bearings", *, scenario_number=3, track="flexible", t
     ``ice1_coach_<adaptation>_flexible``). ``model``: add the coach to this model (or a view
     of one that prefixes the names, models/ice1_train.py) instead of a new one.
     ``contact_model``: "roll", each wheel's contact exact off the two-point pose from the roll
-    table (:func:`contact_roll_table`, wheelrail/roll_table.py), or "table", the lateral
-    table's first-order distance (wheelrail/contact.py); with ``rails="inputs"`` (a
-    linearization about the centred run) the lateral table is used either way."""
+    table (:func:`contact_roll_table`, wheelrail/roll_table.py), each point its full depth;
+    "roll-continuous", the same with the second point's depth shared where the two
+    interpenetrations connect (``roll_table.effective_depths``: no force jump where a point
+    vanishes, but one point, not two, at the centred wheel's near-conformal tread, so the
+    static start is not balanced: the wheelsets settle by about 30 µm in the first 0.1 s);
+    or "table", the lateral table's first-order distance (wheelrail/contact.py); with
+    ``rails="inputs"`` (a linearization about the centred run) the lateral table is used
+    either way."""
     _check(adaptation, track, carbody, contact_model)
     sc = scenario(scenario_number, short=short)
     tr = sc.track if track_geometry is None else track_geometry
@@ -351,13 +360,15 @@ def build_model(adaptation="bearings", *, scenario_number=3, track="flexible", t
     if rails is None and track_geometry is None and speed is None:
         rails = irregular_rails(tr.length, sc.seed)
     tab = contact_table() if table is None else table
-    rtab = contact_roll_table(tab) if contact_model == "roll" and rails != "inputs" else None
+    rtab = (contact_roll_table(tab) if contact_model in SECOND_POINT and rails != "inputs"
+            else None)
+    law = SECOND_POINT.get(contact_model, "multi-hertz")
     suffix = "_flexible" if carbody == "flexible" else ""
     m = fmbs.Model(f"ice1_coach_{adaptation}{suffix}", gravity=(0, 0, -G)) if model is None \
         else model
     body = _carbody(m, carbody, p, start, V)
     for k, xb in ((1, p["bogie_half_distance"]), (2, -p["bogie_half_distance"])):
-        _bogie(m, body, k, start + xb, xb, V, p, adaptation, track, tr, t_run, tab, rtab,
+        _bogie(m, body, k, start + xb, xb, V, p, adaptation, track, tr, t_run, tab, rtab, law,
                rails)
     return m
 
@@ -406,7 +417,7 @@ def stress_bodies(p=PARAMETERS):
                                    {f"pivot_{k}": n for k, n in c.pivots.items()})}
 
 
-def _bogie(m, body, k, x, xb, V, p, adaptation, track, tr, t_run, tab, rtab, rails):
+def _bogie(m, body, k, x, xb, V, p, adaptation, track, tr, t_run, tab, rtab, law, rails):
     """Bolster, frame, two wheelsets of bogie ``k`` (1 front, 2 rear) centred at x [m]."""
     secondary, primary, _ = _static_loads(p, adaptation)
     zp = p["z_pivot"]
@@ -439,7 +450,7 @@ def _bogie(m, body, k, x, xb, V, p, adaptation, track, tr, t_run, tab, rtab, rai
                     clearance=p["lateral_clearance"], stiffness=2 * p["secondary_c"][1])
     for j, dxw in ((1, p["wheelbase_half"]), (2, -p["wheelbase_half"])):
         name = f"{k}{j}"
-        ws = _wheelset(m, name, x + dxw, V, p, adaptation, track, tr, t_run, tab, rtab,
+        ws = _wheelset(m, name, x + dxw, V, p, adaptation, track, tr, t_run, tab, rtab, law,
                        rails)
         z_axle = float(ws.position[2])
         for side, y in (("l", p["primary_half_gauge"]), ("r", -p["primary_half_gauge"])):
@@ -486,7 +497,7 @@ def _trailing_arm(m, frame, ws, name, side, x, dxw, y, V, p, primary, z_axle):
                           knee_velocity=p["damper_knee"])
 
 
-def _wheelset(m, name, x, V, p, adaptation, track, tr, t_run, tab, rtab, rails):
+def _wheelset(m, name, x, V, p, adaptation, track, tr, t_run, tab, rtab, law, rails):
     """Wheelset ``name`` at the track coordinate x [m] on its own track frame, in elastic
     contact with rigid rails (``track="rigid"``) or with a sleeper on the track bed
     (``track="flexible"``)."""
@@ -515,7 +526,8 @@ def _wheelset(m, name, x, V, p, adaptation, track, tr, t_run, tab, rtab, rails):
                                      rail_inputs=names)
         return ws
     params = contact.pack_table(tab, mu=p["mu"], damping=1e5, irregularities=rails,
-                                track_frame=motion, roll_table=rtab)
+                                track_frame=motion, roll_table=rtab,
+                                second_point=law if rtab is not None else "multi-hertz")
     contact_channels.add_contact(m, f"contact_{name}", track_marker, c, params)
     return ws
 

@@ -33,7 +33,7 @@ statistics skip the first T_SKIP seconds (the start from the static state on per
 - Critical speeds: read from validation/ice1_stability.py's cache if it exists.
 
     python -m validation.ice1_coach [--json] [--short] [--rerun] [--track flexible|rigid]
-        [--available] [--case bearings:1 ...]
+        [--available] [--case bearings:1 ... [--contact-model roll-continuous]]
 """
 
 import argparse
@@ -134,13 +134,15 @@ DIFFERENCES = (
 
 # ---------------------------------------------------------------- runs
 
-def case_path(adaptation, k, *, short=False, track="flexible", out=OUT):
-    """File of the run of ``adaptation`` in scenario ``k``."""
+def case_path(adaptation, k, *, short=False, track="flexible", out=OUT, contact_model="roll"):
+    """File of the run of ``adaptation`` in scenario ``k`` (another contact model than the
+    default "roll" in the name: ``bearings_s1_roll-continuous.h5``)."""
     tag = ("_short" if short else "") + ("" if track == "flexible" else f"_{track}")
+    tag += "" if contact_model == "roll" else f"_{contact_model}"
     return Path(out) / f"{adaptation}_s{k}{tag}.h5"
 
 
-def case_key(adaptation, k, *, short=False, track="flexible"):
+def case_key(adaptation, k, *, short=False, track="flexible", contact_model="roll"):
     """The key of a case's run: the case, ice1_coach.PARAMETERS and SIMULATION, the code of
     models/ice1_coach.py and of the wheel–rail package (the contact element and its tables;
     validation/code_key.py), and the settings here (SHA-256, 16 hex digits)."""
@@ -148,17 +150,24 @@ def case_key(adaptation, k, *, short=False, track="flexible"):
                                                     ice1_coach.PARAMETERS.items()),
                 sorted((n, repr(v)) for n, v in TOLERANCES.items()), DT_OUT,
                 model_digests(ice1_coach))
+    if contact_model != "roll":
+        settings += (contact_model,)
     return hashlib.sha256(repr(settings).encode()).hexdigest()[:16]
 
 
-def run_case(adaptation, k, *, short=False, track="flexible", rerun=False, out=OUT):
+def run_case(adaptation, k, *, short=False, track="flexible", rerun=False, out=OUT,
+             contact_model="roll"):
     """Run (or reuse) one case; returns the path of its finished results file. A finished
     run is reused only while its key (:func:`case_key`, in ``<file>.key``) is the current
     one: a changed model or setting reruns it (the old file stays until the new one has
     finished). A run stopped by SIGTERM or Ctrl-C leaves ``<file>.part.interrupted.h5`` and
     its key in ``<file>.part.key`` (:func:`interrupted_path`)."""
-    path = case_path(adaptation, k, short=short, track=track, out=out)
-    key = case_key(adaptation, k, short=short, track=track)
+    if contact_model not in ice1_coach.CONTACT_MODELS:
+        raise ValueError(f"`contact_model` must be one of {ice1_coach.CONTACT_MODELS}, got "
+                         f"{contact_model!r}.")
+    path = case_path(adaptation, k, short=short, track=track, out=out,
+                     contact_model=contact_model)
+    key = case_key(adaptation, k, short=short, track=track, contact_model=contact_model)
     key_file = path.with_suffix(".key")
     if (path.exists() and not rerun and key_file.exists()
             and key_file.read_text().strip() == key):
@@ -166,7 +175,7 @@ def run_case(adaptation, k, *, short=False, track="flexible", rerun=False, out=O
     path.parent.mkdir(parents=True, exist_ok=True)
     sc = ice1_coach.scenario(k, short=short)
     system = ice1_coach.build_model(adaptation, scenario_number=k, track=track,
-                                    short=short).finalize()
+                                    short=short, contact_model=contact_model).finalize()
     tmp = path.with_suffix(".part.h5")
     # the run ends where a wheel leaves the validity of its contact tables, in roll
     # (contact_validity.validity_event) or laterally (contact.table_limit_event); a finished
@@ -572,11 +581,16 @@ def main(argv=None):
                    help="report the finished files as they are (stale ones named), run none")
     p.add_argument("--case", action="append", default=[], metavar="ADAPTATION:K",
                    help="only run these cases (e.g. bearings:1), no report")
+    p.add_argument("--contact-model", choices=ice1_coach.CONTACT_MODELS, default="roll",
+                   help="with --case: the coach's contact model (the report reads 'roll')")
     a = p.parse_args(argv)
+    if a.contact_model != "roll" and not a.case:
+        p.error("--contact-model is for --case runs (the report reads the 'roll' runs)")
     if a.case:
         for c in a.case:
             adaptation, k = c.split(":")
-            print(run_case(adaptation, int(k), short=a.short, track=a.track, rerun=a.rerun))
+            print(run_case(adaptation, int(k), short=a.short, track=a.track, rerun=a.rerun,
+                           contact_model=a.contact_model))
         return
     r = run(short=a.short, rerun=a.rerun, track=a.track, available=a.available)
     if a.json:

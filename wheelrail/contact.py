@@ -64,7 +64,7 @@ from .fastsim import BOUND_ELLIPTIC, fastsim_jit, flexibilities_jit
 from .friction import friction_coefficient_jit
 from .irregularities import RAIL_CHANNELS, IrregularityProfile, spline_basis
 from .kalker import kalker_linear_jit
-from .roll_table import GAP, N_SLOT, wheel_points
+from .roll_table import GAP, N_SLOT, effective_depths, wheel_points
 from .table_columns import N_INPUT, N_WHEEL, NO_SECOND_CONTACT, point_columns, with_hertz
 from .table_interpolation import grid_index, monotone_strided
 
@@ -84,7 +84,8 @@ NORMAL_MODES = {"elastic": 0.0, "constraint": 1.0}  # header p[15]: the normal c
 
 def pack(table_y, wheel_left, wheel_right, z0, phi0, *, E, nu, mu, damping, creep="fastsim",
          v_min=0.1, grid=(10, 20), irregularities=None, second_left=None, second_right=None,
-         track_frame=None, wheels="both", normal="elastic", roll_table=None):
+         track_frame=None, wheels="both", normal="elastic", roll_table=None,
+         second_point="multi-hertz"):
     """The parameter vector of the element.
 
     ``table_y`` uniform lateral displacements [m]; ``wheel_left``/``wheel_right`` (n, 8) arrays
@@ -110,7 +111,11 @@ def pack(table_y, wheel_left, wheel_right, z0, phi0, *, E, nu, mu, damping, cree
     one wheel per element; ``add_rigid_contact``); ``roll_table`` an optional
     ``wheelrail.roll_table.RollTable`` on the grid ``table_y``: the elastic contact then takes
     each wheel's contact points, their gap exact in height and roll, from it
-    (wheelrail/roll_table.py) instead of the first-order distance from the two-point pose.
+    (wheelrail/roll_table.py) instead of the first-order distance from the two-point pose;
+    ``second_point`` the law of a wheel's second point with a roll table ("multi-hertz":
+    each point its full depth, as the lateral table; "continuous": the depth shared where the
+    two interpenetrations connect, so that a vanishing point takes its force with it,
+    ``roll_table.effective_depths``).
     """
     if wheels not in WHEELS:
         raise ValueError(f"`wheels` must be one of {tuple(WHEELS)}, got {wheels!r}.")
@@ -174,6 +179,9 @@ def pack(table_y, wheel_left, wheel_right, z0, phi0, *, E, nu, mu, damping, cree
         block = _frame_block(track_frame)
         h[14] = sum(part.size for part in parts)
         parts.append(block)
+    if roll_table is None and second_point != "multi-hertz":
+        raise ValueError(f"`second_point` = {second_point!r} needs a `roll_table` (the lateral "
+                         f"table's second point is multi-Hertz).")
     if roll_table is not None:
         if normal != "elastic":
             raise ValueError("`roll_table` is for the elastic contact; the rigid contact's gap "
@@ -183,7 +191,7 @@ def pack(table_y, wheel_left, wheel_right, z0, phi0, *, E, nu, mu, damping, cree
             raise ValueError("`roll_table` is on another lateral grid than `table_y` (build it "
                              "from the same contact table).")
         h[21] = sum(part.size for part in parts)
-        parts.append(roll_table.block(E, nu))
+        parts.append(roll_table.block(E, nu, second_point))
     return np.concatenate(parts)
 
 
@@ -530,7 +538,7 @@ def evaluate_at(t, x, xd, p, w, out, N_rigid=0.0):
     slot0 = np.empty(N_SLOT)
     slot1 = np.empty(N_SLOT)
     cols = slot0
-    second = False
+    depths = (0.0, 0.0)
     for side in range(2):
         if only != 0 and side != only - 1:
             continue
@@ -540,17 +548,17 @@ def evaluate_at(t, x, xd, p, w, out, N_rigid=0.0):
         yr = y - y_rail  # the wheelset relative to this rail
         if roll_o > 0:   # the roll table: Δφ from this wheel's two-point roll
             dphi = roll - _look(p, yr, 2 * N_WHEEL + 1, sec, False)
-            second = wheel_points(p, roll_o, n_y, p[1], p[2], side, yr, dphi, roll, slot0,
+            saddle = wheel_points(p, roll_o, n_y, p[1], p[2], side, yr, dphi, roll, slot0,
                                   slot1)
+            # the gaps are exact in height: z − z_rail + G(y, φ) (roll_table.effective_depths)
+            lift = z - z_rail
+            depths = effective_depths(lift + slot0[GAP], lift + slot1[GAP], lift + saddle)
         for contact in range(1 if rigid else 2):
             if roll_o > 0:
-                if contact == 1 and not second:
-                    continue
                 cols = slot0 if contact == 0 else slot1
                 r, delta, e = cols[0], cols[1], cols[2]
                 sd, cd = np.sin(delta), np.cos(delta)
-                # the vertical gap is exact in height: z − z_rail + G(y, φ)
-                pen = -(z - z_rail + cols[GAP]) * cd
+                pen = depths[contact] * cd
             else:
                 if contact == 0:
                     o = side * N_WHEEL
@@ -731,7 +739,7 @@ def _element(system, element):
 
 def pack_table(table, *, mu, damping, E=2.1e11, nu=0.28, creep="fastsim", v_min=0.1,
                grid=(10, 20), irregularities=None, track_frame=None, wheels="both",
-               normal="elastic", roll_table=None):
+               normal="elastic", roll_table=None, second_point="multi-hertz"):
     """Parameters of the element from a ``wheelrail.geometry.ContactTable``: the first contact
     of each wheel and, where the table has one, the second (tread and flange at once); the
     friction coefficient ``mu`` and the normal ``damping`` [N s/m] are required, E and ν
@@ -759,7 +767,7 @@ def pack_table(table, *, mu, damping, E=2.1e11, nu=0.28, creep="fastsim", v_min=
                 damping=damping, creep=creep, v_min=v_min, grid=grid,
                 irregularities=irregularities, second_left=second["left"],
                 second_right=second["right"], track_frame=track_frame, wheels=wheels,
-                normal=normal, roll_table=roll_table)
+                normal=normal, roll_table=roll_table, second_point=second_point)
 
 
 def table_limit_event(system, element, margin=0.0):

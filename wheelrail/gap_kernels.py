@@ -124,7 +124,8 @@ def gap_grid(u, zw, p, tr, cr, y, z, roll, out):
 
 
 @njit(cache=True)
-def _gap_at(x, tw, cw, p, tr, cr, y, z, roll):
+def gap_at(x, tw, cw, p, tr, cr, y, z, roll):
+    """Vertical gap [m] of the wheel profile point at wheel coordinate x [m] (``gap_value``)."""
     return gap_value(x, bspline_value(tw, cw, x), p, tr, cr, y, z, roll)
 
 
@@ -135,7 +136,7 @@ def bounded_minimum(a, b, xatol, tw, cw, p, tr, cr, y, z, roll):
     nfc, xf = fulc, fulc
     rat = e = 0.0
     x = xf
-    fx = _gap_at(x, tw, cw, p, tr, cr, y, z, roll)
+    fx = gap_at(x, tw, cw, p, tr, cr, y, z, roll)
     num = 1
     ffulc = fnfc = fx
     xm = 0.5 * (a + b)
@@ -167,7 +168,7 @@ def bounded_minimum(a, b, xatol, tw, cw, p, tr, cr, y, z, roll):
             rat = GOLDEN * e
         si = 1.0 if rat >= 0.0 else -1.0
         x = xf + si * max(abs(rat), tol1)
-        fu = _gap_at(x, tw, cw, p, tr, cr, y, z, roll)
+        fu = gap_at(x, tw, cw, p, tr, cr, y, z, roll)
         num += 1
         if fu <= fx:
             if x >= xf:

@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from .gap_kernels import bounded_minimum
+from .gap_kernels import bounded_minimum, gap_at
 from .table_columns import N_WHEEL, NO_SECOND_CONTACT, point_columns, with_hertz
 from .table_interpolation import grid_index, monotone4, monotone_strided
 
@@ -50,10 +50,22 @@ WINDOW = 2e-3
 SEARCH_HALF_WIDTH = 4e-3
 SEARCH_XATOL = 1e-8            # [m] wheel-coordinate tolerance of that search (the gap is
 #: stationary there: its error is about g_uu Δu² / 2 < 1e-15 m)
+#: Points of the scan that picks the interval of that search (about 1 mm apart).
+SCAN_POINTS = 9
+#: [m] prominences below this are the searches' rounding (a minimum Δu = 1e-7 m off the
+#: midpoint has g_uu Δu² / 2 ≈ 1e-13 m at g_uu ≈ 20 1/m): ``effective_depths``.
+PROMINENCE_RESOLUTION = 1e-13
+#: [1/m] bound of the gap's curvature along the wheel: the wheel's and the rail's profile
+#: curvatures add, each under 1/(5 mm) (S1002's flange root and UIC60's gauge corner have
+#: radii of 13-16 mm).
+GAP_CURVATURE = 400.0
 N_SLOT = N_WHEEL + 2           # the columns of a point, its gap and its wheel coordinate
 GAP, WHEEL_U = N_WHEEL, N_WHEEL + 1
 N_ROLL_POINT = 4 * N_SLOT      # left first, right first, left second, right second
-BLOCK_HEADER = 5               # roll offsets, first offset, spacing, the two profile blocks
+BLOCK_HEADER = 6               # roll offsets, first offset, spacing, the two profile blocks, law
+#: the laws of the second point (``roll_table``'s ``law``; ``wheel_points``)
+LAWS = ("multi-hertz", "continuous")
+LAW_MULTI_HERTZ, LAW_CONTINUOUS = 0.0, 1.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,11 +84,15 @@ class RollTable:
     profiles: dict
     _blocks: dict = field(default_factory=dict, repr=False)
 
-    def block(self, E, nu):
+    def block(self, E, nu, law="multi-hertz"):
         """The element's parameter block (``contact.pack``'s ``roll_table``) at Young's
-        modulus E [Pa] and Poisson's ratio ν: the header (m, Δφ_0, ΔΔφ) and, per grid point
-        (y outer, Δφ inner), the N_SLOT columns of the four slots (gap last); cached."""
-        key = (float(E), float(nu))
+        modulus E [Pa], Poisson's ratio ν and the second point's ``law`` (``LAWS``,
+        ``wheel_points``): the header (m, Δφ_0, ΔΔφ, the profile blocks' offsets, the law)
+        and, per grid point (y outer, Δφ inner), the N_SLOT columns of the four slots (gap
+        last); cached."""
+        if law not in LAWS:
+            raise ValueError(f"`second_point` must be one of {LAWS}, got {law!r}.")
+        key = (float(E), float(nu), law)
         if key not in self._blocks:
             E_star = E / (2 * (1 - nu**2))
             n, m = self.y.size, self.droll.size
@@ -105,7 +121,8 @@ class RollTable:
                     for tw, cw, tr, cr, side_p in (self.profiles[s] for s in ("left", "right"))]
             start = BLOCK_HEADER + data.size
             self._blocks[key] = np.concatenate(
-                [[m, self.droll[0], self.droll[1] - self.droll[0], start, start + prof[0].size],
+                [[m, self.droll[0], self.droll[1] - self.droll[0], start, start + prof[0].size,
+                  float(LAWS.index(law))],
                  data.ravel(), *prof])
         return self._blocks[key]
 
@@ -161,46 +178,132 @@ def roll_columns(p, o, n, y0, dy, y, dphi, slot, out):
 
 
 @njit(cache=True)
-def exact_gap(p, o, side, lo, hi, y, roll):
-    """The smallest vertical gap [m] at z = 0 of wheel ``side`` (0 left, 1 right) at lateral
-    displacement y [m] and roll [rad] over the wheel coordinates [lo, hi] [m] (Brent's search
-    of wheelrail/gap_kernels.py on the profiles of the roll block at p[o]); inf where the
-    wheel is off its rail there."""
+def _profiles(p, o, side):
+    """(wheel knots, coefficients, side parameters, rail knots, coefficients) of wheel
+    ``side`` (0 left, 1 right) in the roll block at p[o] (views)."""
     b = o + int(p[o + 3 + side])
     n_tw, n_cw, n_tr, n_cr = int(p[b]), int(p[b + 1]), int(p[b + 2]), int(p[b + 3])
     k = b + 10
     tw = p[k:k + n_tw]
     cw = p[k + n_tw:k + n_tw + n_cw]
     k += n_tw + n_cw
-    tr = p[k:k + n_tr]
-    cr = p[k + n_tr:k + n_tr + n_cr]
-    return bounded_minimum(lo, hi, SEARCH_XATOL, tw, cw, p[b + 4:b + 10], tr, cr, y, 0.0,
-                           roll)[1]
+    return tw, cw, p[b + 4:b + 10], p[k:k + n_tr], p[k + n_tr:k + n_tr + n_cr]
+
+
+@njit(cache=True)
+def smallest_gap(p, o, side, lo, hi, y, roll):
+    """The smallest vertical gap [m] at z = 0 of wheel ``side`` (0 left, 1 right) at lateral
+    displacement y [m] and roll [rad] over the wheel coordinates [lo, hi] [m]: SCAN_POINTS
+    equally spaced points, the two lowest of those below their neighbours (or at an end)
+    refined by Brent's search between the neighbours (wheelrail/gap_kernels.py), the lower
+    taken. So it is the interval's global minimum, a continuous function of the pose and of
+    lo, hi, where at most two local minima lie in the interval, and where more differ by more
+    than the scan's resolution (the second is refined only where it can be the lower,
+    ``GAP_CURVATURE``); inf where the wheel is off its rail there."""
+    tw, cw, ps, tr, cr = _profiles(p, o, side)
+    du = (hi - lo) / (SCAN_POINTS - 1)
+    g = np.empty(SCAN_POINTS)
+    for k in range(SCAN_POINTS):
+        g[k] = gap_at(lo + k * du, tw, cw, ps, tr, cr, y, 0.0, roll)
+    best, second = -1, -1
+    for k in range(SCAN_POINTS):
+        if (k > 0 and g[k] > g[k - 1]) or (k < SCAN_POINTS - 1 and g[k] >= g[k + 1]):
+            continue
+        if best < 0 or g[k] < g[best]:
+            best, second = k, best
+        elif second < 0 or g[k] < g[second]:
+            second = k
+    if best < 0 or not g[best] < np.inf or du <= 0.0:
+        return np.min(g)
+    smallest = g[best]
+    # a local minimum lies within du of its sample and at most GAP_CURVATURE du² / 2 below it
+    if second >= 0 and g[second] - 0.5 * GAP_CURVATURE * du * du > smallest:
+        second = -1
+    for k in (best, second):
+        if k == 0 or k == SCAN_POINTS - 1:   # at an end: the end itself where the gap rises
+            inward = 2.0 * SEARCH_XATOL if k == 0 else -2.0 * SEARCH_XATOL
+            if gap_at(lo + k * du + inward, tw, cw, ps, tr, cr, y, 0.0, roll) >= g[k]:
+                continue
+        if k >= 0:
+            a = lo + max(k - 1, 0) * du
+            b = lo + min(k + 1, SCAN_POINTS - 1) * du
+            smallest = min(smallest, bounded_minimum(a, b, SEARCH_XATOL, tw, cw, ps, tr, cr,
+                                                     y, 0.0, roll)[1])
+    return smallest
+
+
+@njit(cache=True)
+def _brent_gap(p, o, side, lo, hi, y, roll):
+    """The gap [m] at the local minimum that Brent's search finds in [lo, hi] [m] (inf off
+    the rail)."""
+    tw, cw, ps, tr, cr = _profiles(p, o, side)
+    return bounded_minimum(lo, hi, SEARCH_XATOL, tw, cw, ps, tr, cr, y, 0.0, roll)[1]
 
 
 @njit(cache=True)
 def wheel_points(p, o, n, y0, dy, side, y, dphi, roll, first, second):
     """The two slots of wheel ``side`` at lateral displacement y [m], roll offset Δφ and roll
     [rad]: their N_SLOT columns into ``first`` and ``second`` (``roll_columns``), each gap
-    replaced by the exact smallest gap near its interpolated point (``exact_gap`` over ±
-    SEARCH_HALF_WIDTH, split halfway between the two points when both are present, so that
-    the slots do not find the same minimum). Returns whether the second slot is present."""
+    replaced by an exact one near its interpolated point. Returns the gap hs [m] that
+    ``effective_depths`` shares between the two.
+
+    * "multi-hertz": the local minimum found by Brent's search within ± SEARCH_HALF_WIDTH of
+      each point, split halfway between them where the second is present (so the slots do not
+      find the same minimum); hs = inf (each point its full depth). A second point that is
+      absent at the neighbouring grid points leaves with its load: the force jumps there.
+    * "continuous": the smallest gap on either side of the midpoint between the two points,
+      out to SEARCH_HALF_WIDTH beyond each (``smallest_gap``; a slot without a point holds the
+      first's, so the two searches cover ± SEARCH_HALF_WIDTH about it); hs is the gap at the
+      midpoint (inf where a search is off the rail)."""
     roll_columns(p, o, n, y0, dy, y, dphi, side, first)
     roll_columns(p, o, n, y0, dy, y, dphi, side + 2, second)
-    present = second[GAP] - first[GAP] < 0.5 * NO_SECOND_CONTACT
-    u0, u1 = first[WHEEL_U], second[WHEEL_U]
-    lo, hi = u0 - SEARCH_HALF_WIDTH, u0 + SEARCH_HALF_WIDTH
-    if present:   # the tread-side point has the larger wheel coordinate
-        mid = 0.5 * (u0 + u1)
-        lo = max(lo, mid)
-        g = exact_gap(p, o, side, u1 - SEARCH_HALF_WIDTH, min(u1 + SEARCH_HALF_WIDTH, mid),
-                      y, roll)
+    u0, u1 = first[WHEEL_U], second[WHEEL_U]   # the tread-side point: the larger coordinate
+    mid = 0.5 * (u0 + u1)
+    if p[o + 5] == LAW_MULTI_HERTZ:
+        lo, hi = u0 - SEARCH_HALF_WIDTH, u0 + SEARCH_HALF_WIDTH
+        if second[GAP] - first[GAP] < 0.5 * NO_SECOND_CONTACT:   # present
+            lo = max(lo, mid)
+            g = _brent_gap(p, o, side, u1 - SEARCH_HALF_WIDTH,
+                           min(u1 + SEARCH_HALF_WIDTH, mid), y, roll)
+            if g < np.inf:
+                second[GAP] = g
+        g = _brent_gap(p, o, side, lo, hi, y, roll)
         if g < np.inf:
-            second[GAP] = g
-    g = exact_gap(p, o, side, lo, hi, y, roll)
-    if g < np.inf:
-        first[GAP] = g
-    return present
+            first[GAP] = g
+        return np.inf
+    g0 = smallest_gap(p, o, side, mid, max(u0, mid) + SEARCH_HALF_WIDTH, y, roll)
+    g1 = smallest_gap(p, o, side, min(u1, mid) - SEARCH_HALF_WIDTH, mid, y, roll)
+    if g0 < np.inf:
+        first[GAP] = g0
+    if g1 < np.inf:
+        second[GAP] = g1
+    if not (g0 < np.inf and g1 < np.inf):
+        return np.inf
+    tw, cw, ps, tr, cr = _profiles(p, o, side)
+    return gap_at(mid, tw, cw, ps, tr, cr, y, 0.0, roll)
+
+
+@njit(cache=True)
+def effective_depths(h0, h1, hs):
+    """Vertical depths (d0, d1) [m] of a wheel's two contacts from the smallest gaps h0, h1
+    [m] on either side of the midpoint between them and hs [m], the gap at that midpoint
+    (``wheel_points``; h_i ≤ hs). Apart (hs ≥ 0) each is its gap's depth, −h. Where the
+    interpenetration reaches the midpoint (hs < 0) its depth −hs is shared by the two sides'
+    prominences a_i = hs − h_i: d_i = −h_i + hs w_i with w_i = a_j² / (a_i² + a_j²). A point
+    that merges into the other (its smallest gap at the midpoint, a_i → 0) then has
+    d_i → a_i → 0 and leaves the other its full depth, so its force goes to zero with it
+    instead of vanishing under load (multi-Hertz contact is discontinuous there otherwise),
+    and a shallow point in a deep connected region takes depth from the other only as the
+    square of its prominence. Every input is a continuous function of the pose, so are the
+    depths. An fmbs regularization, exact where the contacts are apart;
+    tests/wheelrail/test_roll_table.py checks the continuity."""
+    if not hs < 0.0:
+        return -h0, -h1
+    a0, a1 = max(hs - h0, 0.0), max(hs - h1, 0.0)
+    # one minimum at the midpoint (both prominences within the searches' resolution, where
+    # they are rounding): the first slot's
+    w0 = a1 * a1 / (a0 * a0 + a1 * a1) if a0 + a1 > PROMINENCE_RESOLUTION else 0.0
+    return -h0 + hs * w0, -h1 + hs * (1.0 - w0)
 
 
 def roll_offset_range(p, o):

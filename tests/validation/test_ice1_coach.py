@@ -225,7 +225,7 @@ def test_a_run_ended_by_the_validity_event_is_named_and_kept_out():
                                            {"events": [[], [0.999], [], [], [], [], [], []]})
     e = val.ended_early(cut, 4.0)
     assert e["wheelset"] == "12" and e["t_s"] == pytest.approx(0.999) and e["t_end_s"] == 4.0
-    assert "10 mrad" in e["reason"]
+    assert "20 mrad" in e["reason"]
     lateral = fmbs.results.Results.from_arrays(t, np.zeros((n, 1)), np.zeros((n, 1)), None,
                                                {}, {"events": [[], [], [], [], [], [], [0.9],
                                                                []]})

@@ -26,12 +26,29 @@ def penetration(p, y, z, roll):
     return out[:, 9], out[:, 6]
 
 
-def test_penetration_off_the_pose_is_the_contact_search(setup):
+def connected(side, y, z, roll):
+    """Whether the exact search finds two contact points of wheel ``side`` (1 left, −1 right)
+    whose interpenetration is connected (the gap between them below the rail), where the
+    element shares the saddle's depth between them (roll_table.effective_depths)."""
+    sd = side
+    found = sd.contacts(y, z, roll, 0.0, roll_table.WINDOW)
+    if len(found) < 2:
+        return False
+    lo, hi = sorted(c.y_wheel for c in found)
+    u = np.linspace(lo, hi, 2001)
+    return np.max(sd.gap(u, y, z, roll)) < 0.0
+
+
+@pytest.mark.parametrize("law", roll_table.LAWS)
+def test_penetration_off_the_pose_is_the_contact_search(setup, law):
     """At 300 random poses (|y| ≤ 9 mm, |Δφ| ≤ 8 mrad), each wheel pressed 0.1 mm into its rail
-    by the exact search: the element's vertical penetration is that 0.1 mm to 1e-8 m at 97 %
-    of them and within 50 µm at all (where a slot's interpolated point is off its local
-    minimum by more than the search interval: the contact jumps there within one cell)."""
-    g, tab, _, p, _ = setup
+    by the exact search (with the continuous law: where its contacts are apart): the
+    element's vertical penetration is that 0.1 mm to 1e-8 m at 97 % of them and within 50 µm
+    at all (where a slot's interpolated point is off its local minimum by more than the
+    search interval: the contact jumps there within one cell)."""
+    g, tab, rt, _, _ = setup
+    p = contact.pack_table(tab, mu=0.4, damping=0.0, creep="linear", roll_table=rt,
+                           second_point=law)
     rng = np.random.default_rng(7)
     err = []
     for _ in range(150):
@@ -42,6 +59,8 @@ def test_penetration_off_the_pose_is_the_contact_search(setup):
             gap = g.min_gap(s, y, phi)[1]
             other = g.min_gap(-s, y, phi)[1]
             if other < gap:   # the other wheel would press deeper: lift it clear
+                continue
+            if law == "continuous" and connected(g._sides[s], y, -gap - 1e-4, phi):
                 continue
             pen, delta = penetration(p, y, -gap - 1e-4, phi)
             err.append(pen[side] / np.cos(delta[side]) - 1e-4)
@@ -112,3 +131,61 @@ def test_bad_input_is_named(setup):
         contact.pack_table(other, mu=0.4, damping=0.0, roll_table=rt)
     with pytest.raises(ValueError, match="roll table"):
         contact.pack_sections([p, p], [0.0, 1.0])
+    with pytest.raises(ValueError, match="second_point"):
+        contact.pack_table(tab, mu=0.4, damping=0.0, roll_table=rt, second_point="smooth")
+    with pytest.raises(ValueError, match="needs a `roll_table`"):
+        contact.pack_table(tab, mu=0.4, damping=0.0, second_point="continuous")
+
+
+def largest_jump(g, tab, rt, law):
+    """The largest step of a wheel's normal force beyond four times its neighbours plus 1 % of
+    the largest force, each wheel alone pressed about 0.1 mm into its rail (a height that is
+    piecewise linear in y, so the true force is continuous), scanned over |y| ≤ 9 mm in 2 µm
+    steps at three roll offsets; with the message where it is."""
+    y = np.arange(-0.009, 0.009, 2e-6)
+    coarse = np.linspace(-0.009, 0.009, 181)
+    worst = (-np.inf, "")
+    for side, s, wheels in ((0, 1, "left"), (1, -1, "right")):
+        p = contact.pack_table(tab, mu=0.4, damping=0.0, creep="linear", roll_table=rt,
+                               wheels=wheels, second_point=law)
+        for dphi in (-0.003, 0.0, 0.003):
+            phi_c = np.interp(coarse, tab.y, tab.roll) + dphi
+            z_c = [-g.min_gap(s, yc, ph)[1] - 1e-4 for yc, ph in zip(coarse, phi_c)]
+            z = np.interp(y, coarse, z_c)
+            phi = np.interp(y, tab.y, tab.roll) + dphi
+            N = np.empty(y.size)
+            out = np.zeros((2, contact.N_OUT))
+            for k in range(y.size):
+                contact.evaluate(np.array([0.0, y[k], z[k], phi[k], 0.0, 0.0]), np.zeros(9),
+                                 p, np.zeros(6), out)
+                N[k] = out[side, 0]
+            jump = np.abs(np.diff(N))
+            beside = 4 * np.maximum(np.r_[0.0, jump[:-1]], np.r_[jump[1:], 0.0])
+            excess = jump - beside - 0.01 * N.max()
+            k = int(np.argmax(excess))
+            if excess[k] > worst[0]:
+                worst = (excess[k], f"{wheels} wheel, Δφ = {dphi}: N jumps by {jump[k]:.4g} N "
+                                    f"at y = {y[k]:.6g} m (largest N {N.max():.4g} N)")
+    return worst
+
+
+def test_multi_hertz_second_point_leaves_with_its_load(setup):
+    """The default law (each point its full depth, as the lateral table): where the second
+    point's local minimum merges with the saddle between the points it leaves with its load,
+    a jump of tens of kN (the 51 kN of the ICE-1 coach's wheelset 11 in scenario 1, at
+    y = 1.64 mm, which held its integrator to 14 steps a second)."""
+    g, tab, rt, _, _ = setup
+    excess, where = largest_jump(g, tab, rt, "multi-hertz")
+    assert excess > 2e4, where
+
+
+def test_normal_force_is_continuous_where_a_second_point_vanishes(setup):
+    """The "continuous" law on the scan of `largest_jump`: where the second local minimum of
+    the gap merges with the saddle between the two points its force goes to zero with its
+    depth. Bound: no step changes a wheel's normal force by more than four times the larger
+    of the steps beside it plus 1 % of its largest force (at the flange the force changes by
+    up to 15 kN per 2 µm of a smooth path, and the height's kinks at the coarse points change
+    its slope; a jump stands out of its neighbours)."""
+    g, tab, rt, _, _ = setup
+    excess, where = largest_jump(g, tab, rt, "continuous")
+    assert excess < 0.0, where
