@@ -48,8 +48,8 @@ class Terminated(KeyboardInterrupt):
 @contextlib.contextmanager
 def sigterm_stops(recording):
     """While a run goes (in the main thread), SIGTERM — a batch system's stop at its time
-    limit, ``kill`` — ends it as Ctrl-C does, at its next output point: the handler only
-    marks the recording (an exception raised in a signal handler can land in a weakref
+    limit, ``kill`` — ends it as Ctrl-C does, at its next output point or within
+    integrate.solve.RETURN_STEPS steps: the handler only marks the recording (an exception raised in a signal handler can land in a weakref
     callback, where Python drops it), and `Recording.store_point` raises `Terminated`; the
     points so far go to ``<out>.interrupted.h5`` with status "interrupted". The earlier
     handler is put back after the run."""
@@ -146,11 +146,16 @@ class Recording:
             self.bar = Progress(f"{s.name} ({self.info['formulation']})", self.t0, self.t_end)
         return self.info
 
-    def store_point(self, t, q, v, lam):
-        """Evaluate the channels at one stored point and keep it (`Terminated` instead once a
-        SIGTERM has marked the recording, `sigterm_stops`)."""
+    def check_terminated(self):
+        """Raise `Terminated` once a SIGTERM has marked the recording (`sigterm_stops`; the
+        integrator polls it at least every few hundred steps)."""
         if self.terminated:
             raise Terminated("SIGTERM")
+
+    def store_point(self, t, q, v, lam):
+        """Evaluate the channels at one stored point and keep it (`Terminated` instead once a
+        SIGTERM has marked the recording)."""
+        self.check_terminated()
         row = self.recorder.row(t, q, v, lam)
         # one append: a Ctrl-C lands before or after it, never between q and its channels
         self.points.append((t, q.copy(), v.copy(), lam.copy(), row))

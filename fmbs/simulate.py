@@ -246,7 +246,7 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, atol
             t0, t_end, q0, v0, events, t_eval, store_point,
             dict(rtol=rtol, max_step=max_step, max_order=max_order,
                  first_step=first_step, keep_jacobian=keep_jacobian,
-                 linear_solver=linear_solver),
+                 linear_solver=linear_solver, poll=recording.check_terminated),
             (atol, atol_v))
         info["switches"] = [dict(t=t, element=e, state=st, direction=d)
                             for t, e, st, d in switches.log]
@@ -260,7 +260,8 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, atol
         options = dict(rtol=rtol, atol=dae.absolute_tolerances(atol, y0, atol_v),
                        error_scale=dae.error_scale(), index2=dae.index2_mask(),
                        max_step=max_step, max_order=max_order, first_step=first_step,
-                       component_names=dae.component_names(), t_eval=t_eval, callback=store)
+                       component_names=dae.component_names(), t_eval=t_eval, callback=store,
+                       poll=recording.check_terminated)
         compiled = not dae_events
         jam = self_locking_message(system, t0, *dae.unpack(y0)[:2])
         if jam is not None:  # no consistent state to start from
@@ -392,7 +393,7 @@ def _integrate_switched(switches, system, formulation, dae_options, t0, t_end, q
                       max_step=min(options["max_step"], switches.zone_max_step(t, q, v)),
                       max_order=options["max_order"], first_step=options["first_step"],
                       component_names=dae.component_names(), t_eval=seg_eval,
-                      callback=callback)
+                      callback=callback, poll=options["poll"])
         solver, jac, jac_yp = linear_algebra(options["linear_solver"], dae, t, y0, yp0,
                                               options["keep_jacobian"])
         project = kernels.project_jit if formulation == "index1" else None

@@ -214,7 +214,7 @@ def contact_table():
 def contact_roll_table(table):
     """The roll table (wheelrail/roll_table.py: each wheel's contact off the two-point pose,
     ±20 mrad of roll on 81 points) on the lateral grid of ``table``; built once per table
-    (about 12 s)."""
+    (about 6 s)."""
     return roll_table.roll_table(wheelset_geometry(), table, roll_range=ROLL_RANGE,
                                  n_roll=ROLL_POINTS)
 
@@ -342,8 +342,8 @@ def build_model(adaptation="bearings", *, scenario_number=3, track="flexible", t
     table (:func:`contact_roll_table`, wheelrail/roll_table.py), each point its full depth;
     "roll-continuous", the same with the second point's depth shared where the two
     interpenetrations connect (``roll_table.effective_depths``: no force jump where a point
-    vanishes, but one point, not two, at the centred wheel's near-conformal tread, so the
-    static start is not balanced: the wheelsets settle by about 30 µm in the first 0.1 s);
+    vanishes, but one point, not two, at the centred wheel's near-conformal tread: the
+    start is pressed by :func:`static_approach`);
     or "table", the lateral table's first-order distance (wheelrail/contact.py); with
     ``rails="inputs"`` (a linearization about the centred run) the lateral table is used
     either way."""
@@ -509,6 +509,8 @@ def _wheelset(m, name, x, V, p, adaptation, track, tr, t_run, tab, rtab, law, ra
     # in static contact: pressed by the Hertz approach of the static wheel load (on the
     # sleeper lowered by its bed's static deflection); rolling without creep
     sink, r_roll = static_contact(tab, wheel)
+    if rtab is not None and law != "multi-hertz":
+        sink = static_approach(tab, rtab, law, wheel)
     track_marker = frame.marker("contact")
     if track == "flexible":
         track_marker, bed = _sleeper(m, name, frame, x, V, p, wheel)
@@ -583,6 +585,25 @@ def static_contact(tab, wheel_load, E=2.1e11, nu=0.28):
                xtol=1e-12)
     N = loads(d)
     return float(d), float(N @ [r for *_, r in springs] / N.sum())
+
+
+def static_approach(tab, rtab, law, wheel_load, E=2.1e11, nu=0.28):
+    """Vertical approach [m] of the centred wheelset (y = 0, its two-point roll) on the roll
+    table ``rtab`` with the second point's ``law`` (wheelrail/roll_table.py) under
+    ``wheel_load`` [N] per wheel: where the element's vertical force at rest is twice the
+    load (Brent's root). With "continuous" the near-conformal tread of S1002/UIC60 1:40
+    counts as one point, so the approach is 58 µm where :func:`static_contact`'s two points
+    give 46 µm."""
+    p = contact.pack_table(tab, mu=0.4, damping=0.0, E=E, nu=nu, creep="linear",
+                           roll_table=rtab, second_point=law)
+    z0, phi0 = float(np.interp(0.0, tab.y, tab.z)), float(np.interp(0.0, tab.y, tab.roll))
+    w, out = np.zeros(6), np.zeros((2, contact.N_OUT))
+
+    def excess(d):
+        contact.evaluate(np.array([0.0, 0.0, z0 - d, phi0, 0.0, 0.0]), np.zeros(9), p, w, out)
+        return w[2] - 2.0 * wheel_load
+
+    return float(brentq(excess, 0.0, 1e-3, xtol=1e-12))
 
 
 def degrees_of_freedom(system):

@@ -33,7 +33,7 @@ statistics skip the first T_SKIP seconds (the start from the static state on per
 - Critical speeds: read from validation/ice1_stability.py's cache if it exists.
 
     python -m validation.ice1_coach [--json] [--short] [--rerun] [--track flexible|rigid]
-        [--available] [--case bearings:1 ... [--contact-model roll-continuous]]
+        [--available] [--case bearings:1 ...] [--contact-model roll-continuous]
 """
 
 import argparse
@@ -57,6 +57,8 @@ STABILITY_CACHE = Path("out/validation/ice1_stability/result.json")
 DT_OUT = 0.005        # [s] output interval (200 Hz: the primary-spring loads reach ~30 Hz)
 TOLERANCES = {k: ice1_coach.SIMULATION[k] for k in ("rtol", "atol", "atol_v", "keep_jacobian")}
 T_SKIP = 0.5          # [s] left out of the statistics (start from the static state)
+#: the coach's contact model of the runs (models/ice1_coach.build_model's ``contact_model``)
+CONTACT_MODEL = "roll"
 SCENARIOS = (1, 2, 3)
 STATS = ("min_of_mins", "max_of_aves", "max_of_maxs")
 COMPONENTS = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
@@ -134,7 +136,8 @@ DIFFERENCES = (
 
 # ---------------------------------------------------------------- runs
 
-def case_path(adaptation, k, *, short=False, track="flexible", out=OUT, contact_model="roll"):
+def case_path(adaptation, k, *, short=False, track="flexible", out=OUT,
+              contact_model=CONTACT_MODEL):
     """File of the run of ``adaptation`` in scenario ``k`` (another contact model than the
     default "roll" in the name: ``bearings_s1_roll-continuous.h5``)."""
     tag = ("_short" if short else "") + ("" if track == "flexible" else f"_{track}")
@@ -142,7 +145,7 @@ def case_path(adaptation, k, *, short=False, track="flexible", out=OUT, contact_
     return Path(out) / f"{adaptation}_s{k}{tag}.h5"
 
 
-def case_key(adaptation, k, *, short=False, track="flexible", contact_model="roll"):
+def case_key(adaptation, k, *, short=False, track="flexible", contact_model=CONTACT_MODEL):
     """The key of a case's run: the case, ice1_coach.PARAMETERS and SIMULATION, the code of
     models/ice1_coach.py and of the wheel–rail package (the contact element and its tables;
     validation/code_key.py), and the settings here (SHA-256, 16 hex digits)."""
@@ -156,7 +159,7 @@ def case_key(adaptation, k, *, short=False, track="flexible", contact_model="rol
 
 
 def run_case(adaptation, k, *, short=False, track="flexible", rerun=False, out=OUT,
-             contact_model="roll"):
+             contact_model=CONTACT_MODEL):
     """Run (or reuse) one case; returns the path of its finished results file. A finished
     run is reused only while its key (:func:`case_key`, in ``<file>.key``) is the current
     one: a changed model or setting reruns it (the old file stays until the new one has
@@ -444,7 +447,8 @@ def plot_runs(elastomer_runs, bearing_runs, out=OUT):
 
 # ---------------------------------------------------------------- report
 
-def load_cases(*, short=False, rerun=False, track="flexible", out=OUT, available=False):
+def load_cases(*, short=False, rerun=False, track="flexible", out=OUT, available=False,
+               contact_model=CONTACT_MODEL):
     """({adaptation: {scenario: Results}}, stale case names, partial case names): every case
     run or reused (:func:`run_case`), or with ``available`` the files as they are, none run:
     the names of those whose key is not the current one, and the interrupted runs of the
@@ -454,9 +458,10 @@ def load_cases(*, short=False, rerun=False, track="flexible", out=OUT, available
     stale, partial = [], []
     for a in ice1_coach.ADAPTATIONS:
         for k in SCENARIOS:
-            path = case_path(a, k, short=short, track=track, out=out)
+            path = case_path(a, k, short=short, track=track, out=out,
+                             contact_model=contact_model)
             if available:   # the files as they are, none run; a file of another key is named
-                key = case_key(a, k, short=short, track=track)
+                key = case_key(a, k, short=short, track=track, contact_model=contact_model)
 
                 def current(key_file):
                     return key_file.exists() and key_file.read_text().strip() == key
@@ -473,15 +478,17 @@ def load_cases(*, short=False, rerun=False, track="flexible", out=OUT, available
                 runs[a][k] = fmbs.Results.load(path)
                 continue
             runs[a][k] = fmbs.Results.load(run_case(a, k, short=short, track=track,
-                                                    rerun=rerun, out=out))
+                                                    rerun=rerun, out=out,
+                                                    contact_model=contact_model))
     return runs, stale, partial
 
 
-def run(*, short=False, rerun=False, track="flexible", out=OUT, plots=True, available=False):
+def run(*, short=False, rerun=False, track="flexible", out=OUT, plots=True, available=False,
+        contact_model=CONTACT_MODEL):
     """Every case (run or reused; ``available``: only the finished files, none run) and the
     comparison as a JSON-ready dict."""
     runs, stale, partial = load_cases(short=short, rerun=rerun, track=track, out=out,
-                                      available=available)
+                                      available=available, contact_model=contact_model)
     scen = {k: ice1_coach.scenario(k, short=short) for k in SCENARIOS}
     # an interrupted run is valid up to its end: its part of the scenario stays in the tables
     cut = {f"{a}_s{k}": {"t_s": float(runs[a][k].t[-1]), "t_end_s": float(scen[k].t_end)}
@@ -506,7 +513,7 @@ def run(*, short=False, rerun=False, track="flexible", out=OUT, plots=True, avai
                             {k: scen[k].speed for k in el}) if el else None,
          **crit, "critical_speed_note": note,
          "rtf": {a: run_speed(runs[a][3]) for a in ice1_coach.ADAPTATIONS if 3 in runs[a]},
-         "track": track, "short": short, "t_skip_s": T_SKIP,
+         "track": track, "short": short, "contact_model": contact_model, "t_skip_s": T_SKIP,
          "cases": {a: sorted(runs[a]) for a in runs}, "ended_early": ended,
          "stale_cases": stale, "partial_cases": cut,
          "run_checks": {f"{a}_s{k}": run_check(res) for a in runs
@@ -581,18 +588,17 @@ def main(argv=None):
                    help="report the finished files as they are (stale ones named), run none")
     p.add_argument("--case", action="append", default=[], metavar="ADAPTATION:K",
                    help="only run these cases (e.g. bearings:1), no report")
-    p.add_argument("--contact-model", choices=ice1_coach.CONTACT_MODELS, default="roll",
-                   help="with --case: the coach's contact model (the report reads 'roll')")
+    p.add_argument("--contact-model", choices=ice1_coach.CONTACT_MODELS, default=CONTACT_MODEL,
+                   help="the coach's contact model (models/ice1_coach.build_model)")
     a = p.parse_args(argv)
-    if a.contact_model != "roll" and not a.case:
-        p.error("--contact-model is for --case runs (the report reads the 'roll' runs)")
     if a.case:
         for c in a.case:
             adaptation, k = c.split(":")
             print(run_case(adaptation, int(k), short=a.short, track=a.track, rerun=a.rerun,
                            contact_model=a.contact_model))
         return
-    r = run(short=a.short, rerun=a.rerun, track=a.track, available=a.available)
+    r = run(short=a.short, rerun=a.rerun, track=a.track, available=a.available,
+            contact_model=a.contact_model)
     if a.json:
         print(json.dumps(r, indent=1))
     else:

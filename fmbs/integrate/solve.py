@@ -3,7 +3,8 @@
 the output, stream it to a callback, and locate events.
 
 The loop runs in chunks: it returns to Python after ``chunk_steps`` stored points (for the
-callback, and to let Python handle signals), after every step when there are Python event
+callback), after at most RETURN_STEPS accepted steps (to let Python handle signals and call
+``poll`` when many short steps store no point), after every step when there are Python event
 functions (they are evaluated here, after each step, on the accepted solution), or after a
 step in which a compiled ``watch`` function changed sign. Event zeros are located on the dense
 output of the step (events.locate_event). Results do not depend on the chunk size.
@@ -21,6 +22,9 @@ from .stepper import BDF
 
 COUNTER_NAMES = ("nfev", "njev", "nlu", "n_steps", "n_error_test_failures",
                  "n_newton_failures")
+#: accepted steps after which the compiled loop returns to Python at the latest (a step costs
+#: 0.1-10 ms on the models here, a return about 10 µs)
+RETURN_STEPS = 500
 
 
 @dataclass
@@ -148,7 +152,7 @@ def solve_dae(fun, t_span, y0, yp0, *, method="BDF", t_eval=None, events=(), cal
 
 def solve_dae_jit(fun, t_span, y0, yp0, *, args=None, jac=None, project=None, t_eval=None,
                   callback=None, chunk_steps=2000, events=(), watch=None,
-                  watch_directions=None, jac_yp=None, **options):
+                  watch_directions=None, jac_yp=None, poll=None, **options):
     """Integrate ``F(t, y, y') = 0`` with numba functions: the loop calls them as compiled
     code, without Python in between.
 
@@ -179,6 +183,9 @@ def solve_dae_jit(fun, t_span, y0, yp0, *, args=None, jac=None, project=None, t_
     events : optional
         Python event functions of the state, as for `solve_dae` (evaluated in Python after
         every step; not together with ``watch``).
+    poll : callable, optional
+        ``poll()`` each time the loop returns to Python (at least every RETURN_STEPS
+        accepted steps); what it raises ends the run (a SIGTERM's `Terminated`).
     watch : numba dispatcher, optional
         Compiled terminal events: ``watch(t, y, yp, args, g) -> None`` writes the values of
         several event functions into ``g``; the run ends at the first zero crossing of one
@@ -209,7 +216,8 @@ def solve_dae_jit(fun, t_span, y0, yp0, *, args=None, jac=None, project=None, t_
     chunk_steps = validate_int(chunk_steps, "chunk_steps", 1)
     solver = BDF(fun, t0, y0, yp0, t1, jac=jac, project=project, jitted=True, args=args,
                  jac_yp=jac_yp, watch=watch, watch_directions=watch_directions, **options)
-    return _drive(solver, t_eval, events, callback, chunk_steps, wall_start)
+    poll = validate_callable(poll, "poll", allow_none=True)
+    return _drive(solver, t_eval, events, callback, chunk_steps, wall_start, poll)
 
 
 class _Output:
@@ -251,7 +259,7 @@ class _Output:
         return np.concatenate(self.t), np.concatenate(self.y), np.concatenate(self.yp)
 
 
-def _drive(solver, t_eval, events, callback, chunk_steps, wall_start):
+def _drive(solver, t_eval, events, callback, chunk_steps, wall_start, poll=None):
     """Run ``solver`` to its end (see the module docstring) and collect a `DaeResult`."""
     n = solver.n
     out = _Output(n)
@@ -271,7 +279,9 @@ def _drive(solver, t_eval, events, callback, chunk_steps, wall_start):
     stop_event = None       # (index, t, y, yp) of the terminal event that ends the run
     while stop_at is None:
         steps_before = solver.n_steps
-        m = solver.advance(t_eval, *buffers, max_steps=1 if events else 0)
+        m = solver.advance(t_eval, *buffers, max_steps=1 if events else RETURN_STEPS)
+        if poll is not None:
+            poll()
         error = solver.python_error
         if error is not None:   # the points of the steps accepted before it
             m = int(np.count_nonzero(buffers[3][:m, I_STEPS_COUNTER] <= error[1]))

@@ -502,3 +502,31 @@ def test_python_events_with_compiled_residual():
     watched = solve_dae_jit(fun_linear, (0.0, 5.0), y0, yp0, args=a, rtol=1e-8, atol=1e-10,
                             watch=watch_levels, watch_directions=[-1, -1])
     assert got.t_events[1][0] == pytest.approx(watched.t_events[0][0], rel=1e-12, abs=0)
+
+
+def test_poll_runs_within_return_steps_without_output_points():
+    """``poll`` is called each time the loop returns to Python, at the latest after
+    RETURN_STEPS accepted steps, even where no output point falls (one point at the end, a
+    fixed step of 1e-6 s over 1 s: 10⁶ steps); what it raises ends the run there, so a
+    SIGTERM stops a storm of short steps within RETURN_STEPS steps (fmbs/recording.py)."""
+    from fmbs.integrate.solve import RETURN_STEPS
+
+    class Stop(Exception):
+        pass
+
+    calls = []
+
+    def poll():
+        calls.append(1)
+        if len(calls) == 3:
+            raise Stop
+
+    y0 = np.ones(3)
+    yp0 = A_DECAY @ y0
+    with pytest.raises(Stop):
+        solve_dae_jit(fun_linear, (0.0, 1.0), y0, yp0, args=A_DECAY.ravel(), jac=jac_linear,
+                      t_eval=np.array([1.0]), first_step=1e-6, fixed_step=True, poll=poll)
+    assert len(calls) == 3
+    with pytest.raises(ValueError, match="poll"):
+        solve_dae_jit(fun_linear, (0.0, 1.0), y0, yp0, args=A_DECAY.ravel(), poll=3)
+    assert RETURN_STEPS <= 1000

@@ -112,3 +112,17 @@ def test_bushing_damping_from_the_loss_factor():
             assert c * w == pytest.approx(coach.ARM_LOSS_FACTOR * k, rel=1e-12)
     assert p["arm_d"][4] == 10.0
     assert p["elastomer_d"] == (0.0, 0.0, 0.0)
+
+
+def test_continuous_contact_starts_in_static_balance():
+    """The "roll-continuous" contact (wheelrail/roll_table.py, one point at the centred
+    wheel's near-conformal tread) starts pressed by its own static approach: the wheelsets'
+    vertical accelerations are as small as the two-point start's (0.2 m/s²)."""
+    s = coach.build_model("bearings", short=True, track="rigid",
+                          contact_model="roll-continuous").finalize()
+    vd, _ = s.accelerations(0.0, s.q0, s.v0)
+    for k in ("11", "12", "21", "22"):
+        assert abs(body_acc(s, vd, f"wheelset_{k}")[2]) < 0.2
+    tab = coach.contact_table()
+    d = coach.static_approach(tab, coach.contact_roll_table(tab), "continuous", 6.1e4)
+    assert 5.5e-5 < d < 6.2e-5
