@@ -57,8 +57,14 @@ STABILITY_CACHE = Path("out/validation/ice1_stability/result.json")
 DT_OUT = 0.005        # [s] output interval (200 Hz: the primary-spring loads reach ~30 Hz)
 TOLERANCES = {k: ice1_coach.SIMULATION[k] for k in ("rtol", "atol", "atol_v", "keep_jacobian")}
 T_SKIP = 0.5          # [s] left out of the statistics (start from the static state)
-#: the coach's contact model of the runs (models/ice1_coach.build_model's ``contact_model``)
-CONTACT_MODEL = "roll"
+#: the coach's contact model of the runs (models/ice1_coach.build_model's ``contact_model``):
+#: the roll table with the continuous law of the second point (wheelrail/roll_table.py).
+#: With each point its full depth ("roll") the bearing coach's scenario-1 run crawled from
+#: 0.9 s on (a 51 kN jump where a second tread point vanished, 14 steps per second); with it
+#: the run finishes in 61 000 steps, and scenario 3's loads are those of "roll" within 7 % in
+#: 55 % of the steps (docs/ice1_coach.md). The stability keeps "roll" (its linearization at
+#: the centred wheel, where the continuous law has one point, not two).
+CONTACT_MODEL = "roll-continuous"
 SCENARIOS = (1, 2, 3)
 STATS = ("min_of_mins", "max_of_aves", "max_of_maxs")
 COMPONENTS = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")

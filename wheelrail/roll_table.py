@@ -22,6 +22,19 @@ local minimum of the gap and is continuous where the smallest gap passes from tr
 A slot without a point holds its wheel's first point with the gap raised by
 ``NO_SECOND_CONTACT``.
 
+The second point has two laws (``LAWS``, ``contact.pack``'s ``second_point``):
+
+* "multi-hertz": each point its full depth, as the lateral table. Where the second point's
+  local minimum merges with the saddle between the points it leaves with its load: on S1002
+  / UIC60 1:40 the near-conformal tread holds a second point 11 mm from the first whose gap
+  is 8 µm above it and its hump 1e-7 m, and the normal force jumps by tens of kN where it
+  vanishes (51 kN at y = 1.64 mm in the ICE-1 coach's scenario 1).
+* "continuous": the smallest gap on either side of the midpoint between the two points and
+  the saddle depth shared by their prominences (``effective_depths``), so a point that
+  merges takes its force with it. Where the two are apart it is the multi-Hertz law; at
+  the centred wheel's tread it counts one point, not two (the static approach is 58 µm, not
+  46 µm, under the coach's 61 kN).
+
 Accuracy: the gap is exact at the grid poses (the contact search's tolerance, 1e-10 m in the
 wheel coordinate); between them the element interpolates monotone cubic in y and Δφ
 (Fritsch & Butland 1984). tests/wheelrail/test_roll_table.py compares the element's
