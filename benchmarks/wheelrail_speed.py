@@ -61,9 +61,13 @@ def bogie_case(V=SPEED, seed=12):
 
 
 def coach_case():
-    """(finalized System, q0) of the ICE-1 coach, bearings, scenario 3 (300 km/h), starting
+    """(finalized System, q0) of the ICE-1 coach, bearings, scenario 3 (300 km/h), with the
+    contact model of the scenario runs (validation/ice1_coach.py's CONTACT_MODEL), starting
     in the static balance its preloads give."""
-    system = ice1_coach.build_model("bearings", scenario_number=3).finalize()
+    from validation.ice1_coach import CONTACT_MODEL
+
+    system = ice1_coach.build_model("bearings", scenario_number=3,
+                                    contact_model=CONTACT_MODEL).finalize()
     return system, system.q0.copy()
 
 

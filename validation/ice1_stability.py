@@ -45,11 +45,11 @@ Measured (S1002/UIC60 1:40, linearized at y = 0; figures in result.json):
 - Adaptation 2, half-sine: the 15 mm, 20 m deviation at 100 m/s moves the rails 15 mm
   sideways in 50 ms (14.8 m/s²) and drives the leading wheelset onto its flange. With each
   wheel's contact from the roll table (wheelrail/roll_table.py, exact off the two-point pose)
-  the coach recovers at 360 km/h (σ = −0.37 1/s) and at 392 km/h (σ = −0.31 1/s), and the
-  bisection finds the nonlinear critical speed at 398 km/h (398 stable, 404 and 416 km/h
-  unstable, the rear bogie hunting at 7.8 Hz); at 440 km/h wheelset 21 rolls beyond the
-  table's ±10 mrad during the deviation (no verdict). The paper: stable at 360, unstable at
-  392 km/h. The contact's first-order distance of the lateral table, used before, let the
+  the coach recovers at 360 km/h (σ = −0.34 1/s) and at 392 km/h (σ = −0.29 1/s), and the
+  bisection finds the nonlinear critical speed at 406 km/h (404 stable, 410, 416 and
+  440 km/h unstable, 5.1 Hz; with the ±20 mrad table, which the multi-Hertz law of the
+  second point keeps: the continuous law linearizes differently at the centred wheel,
+  wheelrail/roll_table.py). The paper: stable at 360, unstable at 392 km/h. The contact's first-order distance of the lateral table, used before, let the
   leading wheelset sink into the rail at its flange during the deviation from 216 km/h on;
   a run that rolls a wheelset beyond the roll table still ends (`nonlinear_critical` then
   narrows the speeds between the last stable run and the lowest such one).
