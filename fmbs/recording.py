@@ -49,10 +49,11 @@ class Terminated(KeyboardInterrupt):
 def sigterm_stops(recording):
     """While a run goes (in the main thread), SIGTERM — a batch system's stop at its time
     limit, ``kill`` — ends it as Ctrl-C does, at its next output point or within
-    integrate.solve.RETURN_STEPS steps: the handler only marks the recording (an exception raised in a signal handler can land in a weakref
-    callback, where Python drops it), and `Recording.store_point` raises `Terminated`; the
-    points so far go to ``<out>.interrupted.h5`` with status "interrupted". The earlier
-    handler is put back after the run."""
+    integrate.solve.RETURN_STEPS steps: the handler only marks the recording (an exception
+    raised in a signal handler can land in a weakref callback, where Python drops it), and
+    `Recording.check_terminated` raises `Terminated`; the points so far go to
+    ``<out>.interrupted.h5`` with status "interrupted". The earlier handler is put back after
+    the run."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return

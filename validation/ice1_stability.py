@@ -49,8 +49,9 @@ Measured (S1002/UIC60 1:40, linearized at y = 0; figures in result.json):
   bisection finds the nonlinear critical speed at 406 km/h (404 stable, 410, 416 and
   440 km/h unstable, 5.1 Hz; with the ±20 mrad table, which the multi-Hertz law of the
   second point keeps: the continuous law linearizes differently at the centred wheel,
-  wheelrail/roll_table.py). The paper: stable at 360, unstable at 392 km/h. The contact's first-order distance of the lateral table, used before, let the
-  leading wheelset sink into the rail at its flange during the deviation from 216 km/h on;
+  wheelrail/roll_table.py). The paper: stable at 360, unstable at 392 km/h. The contact's
+  first-order distance of the lateral table, used before, let the leading wheelset sink
+  into the rail at its flange during the deviation from 216 km/h on;
   a run that rolls a wheelset beyond the roll table still ends (`nonlinear_critical` then
   narrows the speeds between the last stable run and the lowest such one).
 - Conicity: the linearization at y = 0 sees the local slope of the table, λ0 = 0.111
