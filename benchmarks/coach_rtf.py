@@ -9,25 +9,28 @@ simulated time. The profile is each stage's share of the wall time: the integrat
 times the cost of one call of each compiled kernel timed alone (residual, iteration matrix,
 LU), the rest (solves, error test, history, output) the remainder.
 
-    python -m benchmarks.coach_rtf [--json] [--repeat 2] [--t-end 10] [--linear-solver dense]
-        [--windows WIDTH]
+    OPENBLAS_NUM_THREADS=1 python -m benchmarks.coach_rtf [--json] [--repeat 2] [--t-end 10]
+        [--linear-solver dense] [--windows WIDTH]
 
-Prints ``{"sim_s": 10, "wall_s": ..., "rtf": ..., "steps": ..., "profile": {stage: share}}``;
-``--windows 0.5`` prints instead the integrator's counters per 0.5 s and the components that
-limit h (`windows`).
+(one BLAS thread: the issue's "on one core"; two processes with two threads each on the 2
+cores made one LU 107 ms instead of 1.6 ms). Prints ``{"sim_s": 10, "wall_s": ..., "rtf":
+..., "steps": ..., "profile": {stage: share}}``; ``--windows 0.5`` prints instead the
+integrator's counters per 0.5 s and the components that limit h (`windows`).
 
-Measured (flexible track, 438 unknowns, dense LU, one run, load 5-12 on 2 cores, so the wall
-times are 2-3x those of a quiet machine): 10 s in 1624 s wall, 156 549 steps, 22 171 error-test
-and 9 517 Newton failures, 57 648 LUs, 11 090 Jacobians. Per 0.5 s: 4 700-7 600 steps (h
-median 40-60 us, orders 4-5 most), except 7.5-8.5 s: 13 923 + 22 950 steps, 9 277 Newton
-failures, h median 1.1 us (the rear bogie's wheelset 21 bouncing 3.5 mm vertically at
-0.1 m/s, 7.80-7.90 s and 8.20-8.30 s, in the exit transition of the curve). The component
-with the largest weighted error is a sleeper's vertical or roll velocity (v[sleeper_*.vz],
-v[sleeper_*.wx]) in 93-98 % of the accepted steps of every window, and leads 85-95 % of the
-failed error tests: the sleepers' modes (300 kg on 88 MN/m pads and the Hertz contact, about
-300 Hz) under atol = 1e-7 m/s. 2 s: 22 159 steps, 3 523 rejected (the 17 274 of the README
-were the rigid track's, 358 unknowns). Kernels at the run's states: residual 90-170 us,
-Jacobian 7-12 ms, dense LU 3.5 ms, solve 65 us (same load).
+The contact model is that of the scenario runs (validation/ice1_coach.py's CONTACT_MODEL).
+Measured on a quiet machine, one BLAS thread, 438 unknowns, dense LU, best of 1 after the
+loading run:
+
+| contact | wall | rtf | steps | rejected | LU | iteration matrix | residual | rest |
+| --- | --- | --- | --- | --- | --- | --- | --- | --- |
+| roll table, continuous law | 61.8 s | 6.2 | 49 409 | 7 843 | 28 % | 18 % | 14 % | 35 % |
+| roll table, multi-Hertz | 103.5 s | 10.3 | 84 592 | 21 934 | 42 % | 17 % | 16 % | 19 % |
+
+Kernels at the run's states: residual 73 us, iteration matrix 5.7 ms (one per Jacobian,
+the contact columns differenced), dense LU 1.56 ms, solve 30 us. The component with the
+largest weighted error is a sleeper's vertical or roll velocity in most accepted steps (the
+sleepers' modes, 300 kg on 88 MN/m pads and the Hertz contact, about 300 Hz; the last
+version's ``--windows`` run).
 """
 
 import argparse
