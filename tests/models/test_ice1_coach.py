@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from models import ice1_coach as coach
+from wheelrail import hertz, table_columns
 
 
 @pytest.fixture(scope="module")
@@ -117,12 +118,22 @@ def test_bushing_damping_from_the_loss_factor():
 def test_continuous_contact_starts_in_static_balance():
     """The "roll-continuous" contact (wheelrail/roll_table.py, one point at the centred
     wheel's near-conformal tread) starts pressed by its own static approach: the wheelsets'
-    vertical accelerations are as small as the two-point start's (0.2 m/s²)."""
+    vertical accelerations are as small as the two-point start's (0.2 m/s²). That approach
+    is Hertz's for the first point alone, W = K (d cos δ)^1.5 cos δ with the point's
+    curvatures (wheelrail.hertz), to 1e-6 relative (the second point's share is zero at
+    y = 0), where the two points of `static_contact` give 21 % less."""
     s = coach.build_model("bearings", short=True, track="rigid",
                           contact_model="roll-continuous").finalize()
     vd, _ = s.accelerations(0.0, s.q0, s.v0)
     for k in ("11", "12", "21", "22"):
         assert abs(body_acc(s, vd, f"wheelset_{k}")[2]) < 0.2
     tab = coach.contact_table()
-    d = coach.static_approach(tab, coach.contact_roll_table(tab), "continuous", 6.1e4)
-    assert 5.5e-5 < d < 6.2e-5
+    W = 6.1e4
+    i = int(np.argmin(np.abs(tab.y)))
+    B = 0.5 * max(tab.kw_left[i] - tab.kr_left[i], table_columns.MIN_TRANSVERSE_CURVATURE)
+    K = hertz.hertz_stiffness(0.5 / tab.r_left[i], B, hertz.effective_modulus(2.1e11, 0.28))
+    c = np.cos(tab.delta_left[i])
+    one_point = (W / (K * c)) ** (2 / 3) / c
+    d = coach.static_approach(tab, coach.contact_roll_table(tab), "continuous", W)
+    assert d == pytest.approx(one_point, rel=1e-6)
+    assert coach.static_contact(tab, W)[0] < 0.85 * d

@@ -26,11 +26,10 @@ def penetration(p, y, z, roll):
     return out[:, 9], out[:, 6]
 
 
-def connected(side, y, z, roll):
-    """Whether the exact search finds two contact points of wheel ``side`` (1 left, −1 right)
-    whose interpenetration is connected (the gap between them below the rail), where the
-    element shares the saddle's depth between them (roll_table.effective_depths)."""
-    sd = side
+def connected(sd, y, z, roll):
+    """Whether the exact search of one wheel's side ``sd`` (``WheelsetGeometry._sides[s]``)
+    finds two contact points whose interpenetration is connected (the gap between them below
+    the rail), where the continuous law shares the depth (roll_table.effective_depths)."""
     found = sd.contacts(y, z, roll, 0.0, roll_table.WINDOW)
     if len(found) < 2:
         return False
@@ -189,3 +188,25 @@ def test_normal_force_is_continuous_where_a_second_point_vanishes(setup):
     g, tab, rt, _, _ = setup
     excess, where = largest_jump(g, tab, rt, "continuous")
     assert excess < 0.0, where
+
+
+def test_effective_depths_by_hand():
+    """`effective_depths` against the formula worked by hand (gaps in µm): apart (the
+    midpoint above the rail) each point its full depth; connected, h = (−100, −50), hs = −20:
+    a = (80, 30), w0 = 30²/(80² + 30²) = 0.12329, d = (100 − 20 w0, 50 − 20 (1 − w0)) =
+    (97.534, 32.466); a point merging with the midpoint (a1 → 0) has d1 → a1 → 0 and
+    leaves the other its full depth; one minimum at the midpoint goes to the first slot."""
+    um = 1e-6
+    assert roll_table.effective_depths(-100 * um, -50 * um, 5 * um) == (100 * um, 50 * um)
+    d0, d1 = roll_table.effective_depths(-100 * um, -50 * um, -20 * um)
+    w0 = 30**2 / (80**2 + 30**2)
+    assert d0 == pytest.approx((100 - 20 * w0) * um, rel=1e-12)
+    assert d1 == pytest.approx((50 - 20 * (1 - w0)) * um, rel=1e-12)
+    for a1 in (1e-6, 1e-8, 1e-10):
+        d0, d1 = roll_table.effective_depths(-100 * um, -20 * um - a1, -20 * um)
+        # d1 = a1 + |hs| w0 = a1 (1 + |hs| a1 / (a0² + a1²)) → a1
+        assert d1 == pytest.approx(a1 * (1 + 20 * um * a1 / ((80 * um) ** 2 + a1**2)),
+                                   rel=1e-9)
+        w = a1**2 / ((80 * um) ** 2 + a1**2)   # → 0: the other keeps its full depth
+        assert d0 == pytest.approx(100 * um - 20 * um * w, rel=1e-12)
+    assert roll_table.effective_depths(-40 * um, -40 * um, -40 * um) == (40 * um, 0.0)
