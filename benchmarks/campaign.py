@@ -2,15 +2,18 @@
 show"): parallel efficiency = serial_s / (workers × dask_s).
 
 The cases: models/spatial_chain.py, 5 bars, 2.5 s each (fmbs.simulate, GGL, rtol 1e-6, about
-1 s of wall time each), an 8 × 8 grid over bar length and width. The numba kernels are
-compiled (or loaded from the disk cache) before anything is timed: one case runs first in
-this process, and every worker runs one warm-up simulation before the dask timing starts
-(``Client.run``), so neither timing holds compilation or process start-up. Both campaigns
-write their 64 HDF5 files; the arrays of the two are compared bit for bit. The machine may
-be shared: the load average is reported, the CPU share each process got (CPU seconds over
-wall seconds: 1 on a quiet machine) and the CPU efficiency (CPU seconds of the serial run over
-those of all workers: below 1 by what dask adds per case), and ``--repeat`` gives best-of
-timings.
+0.15 s of wall time each), an 8 × 8 grid over bar length and width. The numba kernels are
+compiled (or loaded from the disk cache) before anything is timed: one case runs first in this
+process, and every worker runs one warm-up simulation before the timing starts
+(``Client.run``), so neither timing holds compilation or process start-up. The serial and the
+dask rounds alternate, so that a drift in the speed of this shared machine hits both, and the
+figures reported are those of the median round by its efficiency (``--repeat`` rounds; the best
+serial and the best dask time of different rounds gave efficiencies above 1 here). Both
+campaigns write their 64 HDF5 files; the arrays of the two are compared bit for bit. What the
+efficiency loses is split into ``workers_busy`` (the cases' own run time over workers × wall:
+what dask costs between cases) and ``case_time_ratio`` (the cases' run time on the workers over
+the same cases' here: what running side by side on shared caches costs each case);
+``main_process_cpu`` is the share of one core the client and scheduler used.
 
     python -m benchmarks.campaign [--json] [--cases 64] [--workers 2] [--repeat 1]
 """
@@ -43,11 +46,13 @@ def campaign(folder, n_cases):
 
 
 def warm():
-    """Compile or load the kernels in this process (a short run of the benchmark's model)."""
-    from fmbs.simulate import simulate
-    from models.spatial_chain import build_model
+    """Compile or load the kernels in this process: one case of the benchmark, run into a
+    scratch folder (a simulation alone leaves the results' writing cold)."""
+    from fmbs.campaign.execute import run_case
 
-    simulate(build_model(n_bars=N_BARS).finalize(), 0.01)
+    with tempfile.TemporaryDirectory() as folder:
+        c = campaign(Path(folder), 1)
+        run_case(c.cases[0].spec(), folder)
     return os.getpid()
 
 
@@ -65,28 +70,26 @@ def run(n_cases=64, workers=2, repeat=1):
 
     tmp = Path(tempfile.mkdtemp(prefix="campaign_bench."))
     warm()
-    load_before = os.getloadavg()
-    serial, dask_s, failed, share_serial, share_dask = [], [], 0, [], []
-    for r in range(repeat):
-        c = campaign(tmp / f"serial{r}", n_cases)
-        t, cpu = time.perf_counter(), cpu_seconds()
-        s = run_campaign(c, scheduler="serial", progress=False)
-        serial.append(time.perf_counter() - t)
-        share_serial.append((cpu_seconds() - cpu) / serial[-1])
-        failed += s.failed + s.lost
     cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
                                        processes=True, dashboard_address=":0")
     client = distributed.Client(cluster)
+    load_before = os.getloadavg()
+    serial, dask_s, failed, case_serial, case_dask, main_cpu = [], [], 0, [], [], []
     try:
         client.run(warm)
-        for r in range(repeat):
-            c = campaign(tmp / f"dask{r}", n_cases)
-            cpu = client.run(cpu_seconds)
+        for r in range(repeat):  # interleaved, so that a drift of the machine hits both
+            c = campaign(tmp / f"serial{r}", n_cases)
             t = time.perf_counter()
+            s = run_campaign(c, scheduler="serial", progress=False)
+            serial.append(time.perf_counter() - t)
+            case_serial.append(s.case_wall_s)
+            failed += s.failed + s.lost
+            c = campaign(tmp / f"dask{r}", n_cases)
+            t, cpu = time.perf_counter(), cpu_seconds()
             s = run_campaign(c, scheduler=client, progress=False)
             dask_s.append(time.perf_counter() - t)
-            used = sum(client.run(cpu_seconds).values()) - sum(cpu.values())
-            share_dask.append(used / (workers * dask_s[-1]))
+            main_cpu.append((cpu_seconds() - cpu) / dask_s[-1])
+            case_dask.append(s.case_wall_s)
             failed += s.failed + s.lost
     finally:
         client.close()
@@ -96,19 +99,21 @@ def run(n_cases=64, workers=2, repeat=1):
     b = Campaign(**{**a.__dict__, "folder": tmp / "dask0"})
     identical = all(arrays_sha256(CaseStore(a.folder).result_path(x.key))
                     == arrays_sha256(CaseStore(b.folder).result_path(x.key)) for x in a.cases)
-    best_serial, best_dask = min(serial), min(dask_s)
-    return {"serial_s": round(best_serial, 2), "dask_s": round(best_dask, 2),
-            "workers": workers,
-            "parallel_efficiency": round(best_serial / (workers * best_dask), 3),
-            "failed": failed, "cases": n_cases, "case_s": round(best_serial / n_cases, 3),
+    rounds = [x / (workers * y) for x, y in zip(serial, dask_s)]
+    j = int(np.argsort(rounds)[(len(rounds) - 1) // 2])  # the median round (lower middle)
+    return {"serial_s": round(serial[j], 2), "dask_s": round(dask_s[j], 2),
+            "workers": workers, "parallel_efficiency": round(rounds[j], 3),
+            "failed": failed, "cases": n_cases, "case_s": round(serial[j] / n_cases, 3),
             "identical_arrays": identical, "repeat": repeat,
             "serial_all_s": [round(x, 2) for x in serial],
             "dask_all_s": [round(x, 2) for x in dask_s],
-            # CPU seconds of the serial run over those of the workers: the work dask adds
-            "cpu_efficiency": round(best_serial * share_serial[serial.index(best_serial)] / (
-                workers * best_dask * share_dask[dask_s.index(best_dask)]), 3),
-            "cpu_share_serial": [round(x, 3) for x in share_serial],
-            "cpu_share_dask_per_worker": [round(x, 3) for x in share_dask],
+            "efficiency_per_round": [round(x, 3) for x in rounds],
+            # the share of the workers' time spent in cases, and the cases' own run time on
+            # the workers over the same cases' here: what dask adds between cases, and what
+            # running side by side costs each case
+            "workers_busy": round(case_dask[j] / (workers * dask_s[j]), 3),
+            "case_time_ratio": round(case_dask[j] / case_serial[j], 3),
+            "main_process_cpu": round(main_cpu[j], 3),
             "load_before": [round(x, 2) for x in load_before],
             "load_after": [round(x, 2) for x in load_after], "cpus": os.cpu_count(),
             "warm": "kernels loaded before timing (this process and every worker)",

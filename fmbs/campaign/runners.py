@@ -49,6 +49,7 @@ class Summary:
     pending: int = 0
     interrupted: bool = False
     wall_s: float = 0.0
+    case_wall_s: float = 0.0  # the cases' own run times in this run, summed [s]
     scheduler: str = ""
     dashboard: str | None = None
     failures: dict = field(default_factory=dict)
@@ -95,7 +96,7 @@ def run_campaign(campaign, *, scheduler="local", workers=2, retries=DEFAULT_RETR
             summary.scheduler = "nothing to run"
         elif scheduler == "serial":
             summary.scheduler = "serial"
-            _serial(todo, campaign, progress)
+            summary.case_wall_s = _serial(todo, campaign, progress)
         else:
             _dask(todo, campaign, store, scheduler, workers, retries, progress, summary)
     except KeyboardInterrupt:
@@ -131,10 +132,13 @@ def _bar(total, progress):
 
 
 def _serial(todo, campaign, progress):
+    """Run ``todo`` here; returns the cases' run times summed [s]."""
+    wall = 0.0
     with _bar(len(todo), progress) as bar:
         for case in todo:
-            run_case(case.spec(), str(campaign.folder))
+            wall += run_case(case.spec(), str(campaign.folder))["wall_s"]
             bar.update()
+    return wall
 
 
 def _client(scheduler, workers, retries):
@@ -176,7 +180,7 @@ def _dask(todo, campaign, store, scheduler, workers, retries, progress, summary)
         with _bar(len(futures), progress) as bar:
             for fut in distributed.as_completed(futures):
                 try:
-                    fut.result()
+                    summary.case_wall_s += fut.result()["wall_s"]
                 except Exception as exc:  # KilledWorker after `retries`, or the scheduler's
                     case = by_key[fut.key]
                     store.record_failure(case, type(exc).__name__, str(exc),

@@ -61,6 +61,7 @@ def test_running_scheduler_by_address(tmp_path):
                                   dashboard_address=None) as cluster:
         s = run_campaign(remote, scheduler=cluster.scheduler_address, progress=False)
     assert (s.finished, s.failed, s.lost) == (1, 0, 0)
+    assert 0 < s.case_wall_s <= s.wall_s  # the case's time on the worker, within the run's
     assert s.scheduler == f"scheduler {cluster.scheduler_address}"
     key = serial.cases[0].key
     assert arrays_sha256(CaseStore(serial.folder).result_path(key)) == arrays_sha256(

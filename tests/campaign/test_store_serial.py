@@ -34,6 +34,7 @@ def test_serial_results_resume_and_failure(tmp_path):
     c = _campaign(tmp_path / "a", CASES)
     s = run_campaign(c, scheduler="serial", progress=False)
     assert (s.cases, s.finished, s.failed, s.lost, s.skipped) == (2, 1, 1, 0, 0)
+    assert 0 < s.case_wall_s <= s.wall_s  # the cases' own time, within the run's
     store = CaseStore(c.folder)
     short, raises = c.by_name("short"), c.by_name("raises")
     rec = store.failure(raises.key)
