@@ -4,7 +4,7 @@ show"): parallel efficiency = serial_s / (workers × dask_s).
 The cases: models/spatial_chain.py, 5 bars, 2.5 s each (fmbs.simulate, GGL, rtol 1e-6, about
 0.15 s of wall time each), an 8 × 8 grid over bar length and width. The numba kernels are
 compiled (or loaded from the disk cache) before anything is timed: one case runs first in this
-process, and every worker runs one warm-up simulation before the timing starts
+process, and every worker runs one case into a scratch folder before the timing starts
 (``Client.run``), so neither timing holds compilation or process start-up. The serial and the
 dask rounds alternate, so that a drift in the speed of this shared machine hits both, and the
 figures reported are those of the median round by its efficiency (``--repeat`` rounds; the best

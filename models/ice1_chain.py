@@ -21,13 +21,18 @@ import numpy as np
 from models import ice1_coach as coach
 
 T_END = 1.0   # [s] 83 m at 300 km/h
+#: the wheel–rail contact (ice1_coach.CONTACT_MODELS): the continuous law of the second
+#: contact point, as the scenario runs of validation/ice1_coach.py (the multi-Hertz law drops
+#: a second point's load at once where that point vanishes: a 51 kN jump on this tread)
+CONTACT_MODEL = "roll-continuous"
 
 
 def build_model(t_end=None):
     """The flexible coach of scenario 3 (bearings, the sleeper track), its track frames laid out
     for ``t_end`` [s] (default T_END)."""
     return coach.build_model("bearings", scenario_number=3, carbody="flexible",
-                             t_end=T_END if t_end is None else t_end)
+                             t_end=T_END if t_end is None else t_end,
+                             contact_model=CONTACT_MODEL)
 
 
 def stress_bodies():
