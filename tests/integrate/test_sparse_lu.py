@@ -8,7 +8,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 
 from fmbs.integrate import solve_dae_jit
-from fmbs.integrate.sparse_lu import _offsets, sparse_lu
+from fmbs.integrate.sparse_lu import FACTORS, FULL, NONE, REFACTORED, _offsets, sparse_lu
 from tests.integrate.test_linsolve import initial_ggl
 from tests.integrate.test_solve_dae_jit import fun_ggl
 
@@ -106,3 +106,74 @@ def test_sparse_lu_needs_a_jacobian():
     with pytest.raises(ValueError, match="needs `jac`"):
         solve_dae_jit(fun_ggl, (0.0, 1.0), z0, zp0, args=np.array([9.81]),
                       linear_solver=solver)
+
+
+def _factors(fw, iw):
+    """The pivot sequence and the factors' arrays (pinv, Lp, Up, Li, Ui, Lx, Ux)."""
+    n, _, nnz, capl, _, _, _, _, _, o_pinv, o_lp, o_up, o_li, o_ui, _, _ = _offsets(iw)
+    lnz, unz = iw[o_lp + n], iw[o_up + n]
+    lx0 = nnz + n
+    ux0 = lx0 + capl
+    return (iw[o_pinv:o_pinv + n].copy(), iw[o_lp:o_lp + n + 1].copy(),
+            iw[o_up:o_up + n + 1].copy(), iw[o_li:o_li + lnz].copy(),
+            iw[o_ui:o_ui + unz].copy(), fw[lx0:lx0 + lnz].copy(), fw[ux0:ux0 + unz].copy())
+
+
+@pytest.mark.parametrize("scale, path", [(1e-6, REFACTORED), (1e-3, FULL), (None, FULL)])
+def test_second_factorization_equals_a_first_one(scale, path):
+    # Reference: the factorization of the second matrix in fresh work arrays. Factored after
+    # the first matrix, in its work arrays, the factors are the same bit for bit: the pivots
+    # kept where threshold pivoting chooses them again (entries perturbed by 1e-6 of their
+    # values: REFACTORED, the pivots of the first matrix; by 1e-3, two of the 180 pivots
+    # change: near ties), a new factorization where it does
+    # not (the constraint couplings scaled by random factors over four decades: FULL, other
+    # pivots).
+    J1 = saddle(150, 30, 7)
+    rng = np.random.default_rng(3)
+    if scale is None:
+        J2 = J1.copy()
+        J2[:150, 150:] *= 10.0 ** rng.uniform(-2, 2, (150, 30))
+        J2[150:, :150] = J2[:150, 150:].T
+    else:
+        J2 = J1 * (1 + scale * rng.standard_normal(J1.shape))
+    rows, cols, _ = entries(J1)
+    solver = sparse_lu(180, rows, cols)
+    position = cols * 180 + rows
+    share = 1.0 / np.bincount(position)[position]   # each position listed twice
+
+    def factor(J, fw, iw):
+        A = solver.matrix(180)
+        A[0] = J[rows, cols] * share
+        return solver.factor(A, fw, iw), A
+
+    fw1, iw1 = solver.work_arrays(180)
+    assert factor(J1, fw1, iw1)[0] == 0 and iw1[FACTORS] == FULL
+    pivots1 = _factors(fw1, iw1)[0]
+    fw, iw = fw1, iw1
+    info, A = factor(J2, fw, iw)
+    assert info == 0 and iw[FACTORS] == path
+    fw_ref, iw_ref = solver.work_arrays(180)
+    assert factor(J2, fw_ref, iw_ref)[0] == 0 and iw_ref[FACTORS] == FULL
+    for a, b in zip(_factors(fw, iw), _factors(fw_ref, iw_ref)):
+        assert np.array_equal(a, b)
+    assert np.array_equal(_factors(fw, iw)[0], pivots1) == (path == REFACTORED)
+    b = np.random.default_rng(2).standard_normal(180)
+    x = b.copy()
+    solver.solve(A, fw, iw, x)
+    assert np.linalg.norm(x - np.linalg.solve(J2, b)) < 1e-8 * np.linalg.norm(x)
+
+
+def test_singular_after_a_factorization_is_reported():
+    # the refactorization finds no pivot in the rank-2 matrix and the full one reports it
+    J1 = np.array([[1.0, 2.0, 0.0], [2.0, 5.0, 0.0], [0.0, 0.0, 1.0]])
+    J2 = np.array([[1.0, 2.0, 0.0], [2.0, 4.0, 0.0], [0.0, 0.0, 1.0]])
+    r, c = np.nonzero(J1)
+    solver = sparse_lu(3, r, c, J1[r, c])
+    fw, iw = solver.work_arrays(3)
+    A = solver.matrix(3)
+    A[0] = J1[r, c]
+    assert solver.factor(A, fw, iw) == 0
+    A[0] = J2[r, c]
+    assert solver.factor(A, fw, iw) in (1, 2) and iw[FACTORS] == NONE
+    A[0] = J1[r, c]
+    assert solver.factor(A, fw, iw) == 0 and iw[FACTORS] == FULL
