@@ -10,16 +10,22 @@ by (element, law coordinate), e.g. ("damper", "ld") for a damper's rate). The ar
 output of the quasi-linear system, a channel or a linear combination of channels and inputs
 (the wheelset's lateral displacement relative to the rails, y − (y_left + y_right)/2, say);
 its RMS under the excitation, from ``covariance``, is the new σ_e. The map σ → RMS(σ) is
-iterated as a damped fixed point,
+iterated as a damped fixed point in u = log σ (dimensionless, and σ stays positive),
 
-    σ_(k+1) = σ_k + β (RMS(σ_k) − σ_k),   0 < β ≤ 1 (``relaxation``),
+    u_(k+1) = u_k + β f_k,   f_k = log RMS(σ_k) − u_k,   0 < β ≤ 1 (``relaxation``),
 
-from a given σ or from the RMS of the plain linearization (the tangents at the operating
-point), until max_e |RMS_e(σ_k) − σ_(k,e)| / σ_(k,e) ≤ ``tol``. β < 1 damps the oscillation of
-the plain iteration where RMS(σ) falls steeply with σ (a hardening spring: the slope of the map
-tends to −1 as the nonlinearity grows). A quasi-linear system that turns unstable on the way
-has no stationary covariance: ValueError naming its unstable modes (covariance.check_stable)
-and the σ at which it happened; so does a run that does not converge in ``max_iterations``.
+accelerated by Anderson mixing of depth ``ANDERSON_DEPTH`` (Walker & Ni, SIAM J. Numer. Anal.
+49 (2011), eq. 2.1–2.2 with mixing β): u_(k+1) = u_k + β f_k − (ΔU + β ΔF) γ, γ the least
+squares solution of ΔF γ ≈ f_k over the last differences of u and f. From a given σ or from the
+RMS of the plain linearization (the tangents at the operating point), until max_e |RMS_e(σ_k) −
+σ_(k,e)| / σ_(k,e) ≤ ``tol``. β < 1 damps the oscillation of the plain iteration where RMS(σ)
+falls steeply with σ (a hardening spring: the slope of the map tends to −1 as the nonlinearity
+grows); the mixing removes the slow convergence of β < 1 where the map is flat (the ICE-1
+coach's four contacts at 200 km/h: 11 linearizations damped, 7 mixed, at tol 1e-3). A
+quasi-linear system that turns unstable on the way has no stationary covariance: ValueError
+naming its unstable modes (covariance.check_stable) and the σ at which it happened (an
+accelerated step into it is retried as the plain damped step first); so does a run that does
+not converge in ``max_iterations``.
 """
 
 from dataclasses import dataclass, field
@@ -34,6 +40,8 @@ from .statespace import StateSpace
 TOL = 1e-4
 RELAXATION = 0.5
 MAX_ITERATIONS = 50
+#: differences kept by the Anderson mixing (0: the plain damped iteration)
+ANDERSON_DEPTH = 3
 #: name prefix of the amplitude outputs appended to the quasi-linear system
 PREFIX = "amplitude/"
 
@@ -167,6 +175,38 @@ def _describing(sigma):
     return {"amplitudes": amplitudes, "kind": "gauss"}
 
 
+class _Anderson:
+    """Anderson mixing of the fixed point u = log σ (module docstring): `step` gives the next
+    σ from σ_k and RMS(σ_k); `plain` the damped step from the last σ_k alone (and forgets the
+    differences), for an accelerated step that failed."""
+
+    def __init__(self, keys, beta, depth=None):
+        self.keys, self.beta = keys, beta
+        self.depth = ANDERSON_DEPTH if depth is None else depth
+        self.u, self.f = [], []
+        self.accelerated = False
+
+    def step(self, sigma, out):
+        u = np.log([sigma[e] for e in self.keys])
+        f = np.log([out[e] for e in self.keys]) - u
+        self.u, self.f = (self.u + [u])[-self.depth - 1:], (self.f + [f])[-self.depth - 1:]
+        nxt = u + self.beta * f
+        self.accelerated = False
+        if len(self.u) > 1:
+            dU = np.diff(np.array(self.u), axis=0).T
+            dF = np.diff(np.array(self.f), axis=0).T
+            gamma = np.linalg.lstsq(dF, f, rcond=None)[0]
+            mixed = nxt - (dU + self.beta * dF) @ gamma
+            if np.all(np.isfinite(mixed)):
+                nxt, self.accelerated = mixed, True
+        return dict(zip(self.keys, np.exp(nxt).tolist()))
+
+    def plain(self):
+        u, f = self.u[-1], self.f[-1]
+        self.u, self.f, self.accelerated = [u], [f], False
+        return dict(zip(self.keys, np.exp(u + self.beta * f).tolist()))
+
+
 def statistical_linearization(system, q, v, excitation, amplitudes, *, u=None, t=0.0,
                               outputs=(), sigma0=None, method="lyapunov", order=0, tol=TOL,
                               relaxation=RELAXATION, max_iterations=MAX_ITERATIONS,
@@ -232,9 +272,17 @@ def statistical_linearization(system, q, v, excitation, amplitudes, *, u=None, t
             raise ValueError(f"statistical linearization: `sigma0` of {bad} must be "
                              f"positive and finite.")
     history, responses = [], []
+    mixing = _Anderson(list(combos), relaxation)
     for it in range(1, int(max_iterations) + 1):
-        ls, ss = quasi_linear(sigma)
-        cov = variances(ss, sigma, it)
+        try:
+            ls, ss = quasi_linear(sigma)
+            cov = variances(ss, sigma, it)
+        except ValueError:
+            if not mixing.accelerated:
+                raise
+            sigma = mixing.plain()        # the accelerated step: retried as the damped one
+            ls, ss = quasi_linear(sigma)
+            cov = variances(ss, sigma, it)
         out = _amplitudes(cov, combos)
         history.append(dict(sigma))
         responses.append(out)
@@ -244,7 +292,7 @@ def statistical_linearization(system, q, v, excitation, amplitudes, *, u=None, t
                 cov = variances(ss, sigma, it, final=True)
             return StatisticalLinearization(ls, dict(sigma), cov, history, responses, it,
                                             float(residual), plain)
-        sigma = {e: sigma[e] + relaxation * (out[e] - sigma[e]) for e in combos}
+        sigma = mixing.step(sigma, out)
     raise ValueError(f"statistical linearization: no self-consistent σ within tol = {tol:g} "
                      f"in {max_iterations} iterations (relaxation {relaxation:g}); last σ in: "
                      f"{_fmt(history[-1])}, RMS out: {_fmt(responses[-1])} (relative residual "

@@ -91,8 +91,9 @@ def test_duffing_reaches_the_closed_form(method):
 def test_duffing_from_a_given_start(eps_sigma0_sq, relaxation):
     """From σ = 2 σ0 with the plain (β = 1) and damped iteration: the same closed form to
     1e-7 (tol 1e-9). At ε σ0² = 10 the map's slope at the fixed point is −3εσ²/(1 + 3εσ²) =
-    −5/6, so the error contracts by |1 + β(slope − 1)| per step: 0.08 at β = 0.5, 0.45 at
-    β = 0.3, 0.83 at β = 1 (measured: 12 steps at β = 0.5 against 130 at β = 1)."""
+    −5/6, so the damped iteration's error contracts by |1 + β(slope − 1)| per step: 0.08 at
+    β = 0.5, 0.45 at β = 0.3, 0.83 at β = 1 (12 steps at β = 0.5 against 130 at β = 1
+    without the Anderson mixing; with it, a secant step for one σ: 7, 8 and 9 steps)."""
     s = duffing(eps_sigma0_sq * K1 / SIGMA0_SQ)
     r = statistical_linearization(s, s.q0, s.v0, white_force(), AMPLITUDE, tol=1e-9,
                                   sigma0={"cubic": 2.0 * np.sqrt(SIGMA0_SQ)},
@@ -101,6 +102,7 @@ def test_duffing_from_a_given_start(eps_sigma0_sq, relaxation):
                                                   rel=1e-7)
     assert r.history[0]["cubic"] == pytest.approx(2.0 * np.sqrt(SIGMA0_SQ))
     assert r.plain is None
+    assert r.iterations <= 10
 
 
 C_LOW, C_HIGH, KNEE = 2.0, 0.5, 0.8  # N s/m, N s/m, m/s
