@@ -65,6 +65,11 @@ class InterfaceLoads:
                 pos.append(p)
         self._rows = np.array(rows, dtype=np.int64)
         self._pos = np.array(pos, dtype=np.int64)
+        # the force families with an element on one of these markers: the others add
+        # nothing to their wrenches (a vehicle's wheel–rail contacts, say)
+        paths = {s.marker_paths[m] for m in self._m}
+        self._families = [fam for fam in s.families
+                          if any(mk.path in paths for e in fam.elements for mk in e.markers)]
 
     def __len__(self):
         return len(self.markers)
@@ -86,7 +91,7 @@ class InterfaceLoads:
         s._evaluate(float(t), q, v, lam_full, state)
         st = s.marker_states(t, lam_full, state)._replace(fvals=s._fvals.copy())
         f = np.zeros_like(s._f)
-        for fam in s.families:
+        for fam in self._families:
             nx, nxd, nw = fam.law_shape
             X, Xd = np.zeros((fam.n, nx)), np.zeros((fam.n, nxd))
             fam.coordinates(st, X, Xd)

@@ -150,3 +150,31 @@ def test_newton_euler_of_the_flexible_frame(beam_data):
         np.testing.assert_allclose(F, Q[:3], atol=1e-9 * m * 9.81)
         np.testing.assert_allclose(F, m * R.T @ a[:3], atol=5e-5 * m * 9.81)
     assert np.abs(res.q[:, s.nq_rigid:]).max() > 0
+
+
+def test_families_off_the_body_are_skipped_and_change_nothing(beam_data):
+    """A second body on a bushing to the ground (a family with no element on the beam) and a
+    spring-damper of the beam's family from it to the beam's 'unused' marker: the bushing's
+    family is skipped, the spring's kept, and the wrenches equal those of evaluating every
+    family, bit for bit (the skipped ones add nothing to the beam's markers)."""
+    model = fmbs.Model("hung_plus", gravity=tuple(G))
+    beam = model.add_flexible_body("beam", beam_data)
+    model.add_spherical("pin", beam.add_marker("pin", node=1), model.ground.add_marker("pin"))
+    box = model.add_body("box", mass=2.0, inertia=(0.1, 0.1, 0.1), position=(0.5, 0.0, -0.5))
+    model.add_bushing("mount", model.ground.add_marker("mount", (0.5, 0.0, -0.5)),
+                      box.add_marker("c"), stiffness=(1e4,) * 6, damping=(10.0,) * 6)
+    model.add_spring_damper("link", box.add_marker("top"), beam.add_marker("mid", node=6),
+                            stiffness=K_SPRING, damping=C_SPRING, free_length=0.4)
+    s = model.finalize()
+    il = InterfaceLoads(s, "beam")
+    kept = {type(f).__name__ for f in il._families}
+    every = {type(f).__name__ for f in s.families}
+    assert len(il._families) == len(s.families) - 1 and len(kept) == len(every) - 1
+    rng = np.random.default_rng(4)
+    q = s.q0 + 1e-3 * rng.standard_normal(s.nq)
+    v = 0.1 * rng.standard_normal(s.nv)
+    lam = rng.standard_normal(s.keep_rows.size)
+    w = il.evaluate(0.0, q, v, lam)
+    il._families = list(s.families)
+    np.testing.assert_array_equal(w, il.evaluate(0.0, q, v, lam))
+    assert np.abs(w[il.markers.index("mid")]).max() > 0.0
