@@ -27,11 +27,18 @@ chapter, §4.4) instead, with its 3× check (mix.check_quasi_static) recorded in
   with ``spectral`` = "dirlik", "kowalewski", "narrow_band" or "tovo_benasciutti" over the
   block ``duration_s`` (or ``distance_km`` at the speed); per location the worst component
   (no plane scan); the mean of the Kowalewski matrix is the preload σ₀.
+
+On a machine with two or more cores the covariance conditions run in worker processes
+(``linear_condition`` in a fresh interpreter each, the script loaded there as here) while this
+process builds the model and recovers the runs' loads; ``FMBS_DURABILITY_PROCESSES=1`` in the
+environment runs them here, one after the other (the results are the same).
 """
 
 from __future__ import annotations
 
+import os
 import warnings
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -170,6 +177,46 @@ def _linear(cfg, module, name, params):
                      f"{exc}") from None
 
 
+def _linear_in_worker(script, path, body, name, params):
+    """`_linear` in a worker process, the script loaded there."""
+    from ..model_script import load_model_script
+
+    cfg = SimpleNamespace(script=script, path=path, body=body)
+    return _linear(cfg, load_model_script(script), name, params)
+
+
+def _linear_workers(cfg):
+    """(executor, {condition: future}) of the covariance conditions started in worker
+    processes (module docstring), or None where they run here."""
+    raw = os.environ.get("FMBS_DURABILITY_PROCESSES", "")
+    if raw and not (raw.isdigit() and int(raw) >= 1):
+        raise _error(f"FMBS_DURABILITY_PROCESSES must be a whole number >= 1, got {raw!r}.")
+    cores = int(raw) if raw else (os.cpu_count() or 1)
+    todo = [c for c in cfg.conditions if not c["results"]]
+    if cores < 2 or not todo or (len(todo) == 1 and len(todo) == len(cfg.conditions)):
+        return None
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    pool = ProcessPoolExecutor(max_workers=min(len(todo), cores),
+                               mp_context=multiprocessing.get_context("spawn"))
+    return pool, {c["name"]: pool.submit(_linear_in_worker, str(cfg.script), str(cfg.path),
+                                         cfg.body, c["name"], c["params"]) for c in todo}
+
+
+def _linear_result(cfg, module, c, workers):
+    """(StateSpace, Excitation) of covariance condition ``c``: its worker's, or computed
+    here (also when the worker process died)."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    if workers and c["name"] in workers[1]:
+        try:
+            return workers[1][c["name"]].result()
+        except BrokenProcessPool:
+            pass
+    return _linear(cfg, module, c["name"], c["params"])
+
+
 def _locations(cfg, bs, loads, linear):
     """The Location list: the config's, or the hot spots screened on the body."""
     if cfg.locations is not None:
@@ -202,24 +249,29 @@ def run_model(cfg):
     """(StressMatrix, points, {condition: {location: fatigue}}, {condition: (t, σ)},
     [mix.Condition], notes) of a model-route config (module docstring)."""
     module, bs = _load(cfg)
-    system = None
-    if any(c["results"] for c in cfg.conditions):
-        from ..model_script import ModelScriptError, build
+    workers = _linear_workers(cfg)      # started first: they run beside the build below
+    try:
+        system = None
+        if any(c["results"] for c in cfg.conditions):
+            from ..model_script import ModelScriptError, build
 
-        try:
-            system = build(module, cfg.script, None).finalize()
-        except ModelScriptError as exc:
-            raise _error(f"{cfg.path}: [model] `script`: {exc}") from None
-    loads, linear = {}, {}
-    for c in cfg.conditions:
-        if c["results"]:
-            loads[c["name"]] = _results_loads(cfg, system, bs, c["name"], c["results"])
-        else:
-            ss, ex = _linear(cfg, module, c["name"], c["params"])
-            speed = Condition(c["name"], 0.0, 1.0, **c["speed"], km_share=1.0).speed
-            c["duration"] = (c["duration_s"] if c["duration_s"] is not None
-                             else c["distance_km"] * 1000.0 / speed)
-            linear[c["name"]] = (ss, ex, c)
+            try:
+                system = build(module, cfg.script, None).finalize()
+            except ModelScriptError as exc:
+                raise _error(f"{cfg.path}: [model] `script`: {exc}") from None
+        loads, linear = {}, {}
+        for c in cfg.conditions:
+            if c["results"]:
+                loads[c["name"]] = _results_loads(cfg, system, bs, c["name"], c["results"])
+            else:
+                ss, ex = _linear_result(cfg, module, c, workers)
+                speed = Condition(c["name"], 0.0, 1.0, **c["speed"], km_share=1.0).speed
+                c["duration"] = (c["duration_s"] if c["duration_s"] is not None
+                                 else c["distance_km"] * 1000.0 / speed)
+                linear[c["name"]] = (ss, ex, c)
+    finally:
+        if workers:
+            workers[0].shutdown(cancel_futures=True)
     locs = _locations(cfg, bs, loads, linear)
     labels = [loc.label() for loc in locs]
     if len(set(labels)) != len(labels):

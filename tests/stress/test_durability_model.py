@@ -135,3 +135,33 @@ def test_quasi_static_check_is_written_into_the_report(run):
     res = durability(cfg)
     assert any("below 3 × the highest excitation frequency (10 Hz)" in n for n in res.notes)
     assert "below 3 × the highest" in (folder / "qs" / "report.md").read_text()
+
+
+def test_covariance_condition_in_a_worker_equals_it_here(run, monkeypatch):
+    """The covariance condition runs in a worker process on two or more cores (module
+    docstring of durability_model) and here with FMBS_DURABILITY_PROCESSES=1: the same code on
+    the same input, so the same damage bit for bit; an error of the worker's
+    linear_condition reaches the user as here; a bad setting is named."""
+    import fmbs.stress.durability_model as dm
+
+    folder, _ = run
+    started = []
+    real = dm._linear_workers
+    monkeypatch.setattr(dm, "_linear_workers", lambda cfg: started.append(real(cfg))
+                        or started[-1])
+    monkeypatch.setenv("FMBS_DURABILITY_PROCESSES", "2")
+    there = durability(folder / "d.toml", report=False)
+    assert started[-1] is not None and set(started[-1][1]) == {"rough"}
+    monkeypatch.setenv("FMBS_DURABILITY_PROCESSES", "1")
+    here = durability(folder / "d.toml", report=False)
+    assert started[-1] is None
+    assert np.array_equal(there.mix.damage_per_km, here.mix.damage_per_km)
+    cfg = folder / "neg.toml"
+    cfg.write_text(CONFIG.replace("corner_hz = 20.0}", "corner_hz = 20.0, wrong = 1}"))
+    for processes in ("2", "1"):
+        monkeypatch.setenv("FMBS_DURABILITY_PROCESSES", processes)
+        with pytest.raises(ConfigError, match=r"condition 'rough': linear_condition"):
+            durability(cfg, report=False)
+    monkeypatch.setenv("FMBS_DURABILITY_PROCESSES", "two")
+    with pytest.raises(ConfigError, match="FMBS_DURABILITY_PROCESSES must be a whole number"):
+        durability(folder / "d.toml", report=False)
