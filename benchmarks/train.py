@@ -17,17 +17,23 @@ Prints ``{"bodies", "cars", "unknowns", "sim_s", "wall_s", "rtf", "steps", "line
 ``bodies`` the vehicle's (``bodies_total`` with the track frames), ``unknowns`` the DAE's (q, v,
 the GGL multipliers), ``linear_solver`` the one used ("auto" resolved).
 
-Measured (2 shared cores, the load average given; one run each, not the 10 s: the 10-car train
-took 216 s per simulated second over its first 2 s, so 10 s is over 36 min, and its steps grow
-as car after car reaches the irregularities, car k at (5 + 26.4 (k - 1)) / 55.6 s):
+Measured (2 shared cores, the load average given):
 
-- 10 cars, 130 + 80 bodies, 4380 unknowns, sparse: 0.2 s (perfect rails) 3.7 s wall, 75
-  steps (load 3.1); 1 s 210 s, 3861 steps, 1328 rejected (load 2.3); 2 s 431 s, rtf 216,
-  13 475 steps, 4443 rejected (load 1.0). Dense: 0.2 s 53.9 s, 33 steps (load 3.8).
+- 10 cars, 130 + 80 bodies, 4380 unknowns, sparse, the full 10 s (``--sim-s 10``, load 1.0,
+  one BLAS thread): 3522 s wall, rtf 352, 171 327 steps, 64 610 rejected, 8978 Newton
+  failures, 14 993 Jacobians, 88 220 LUs (each a refactorization on the last pivots where
+  they hold, integrate/sparse_lu.py; the split is not counted). The step rate grows as car after car reaches the irregularities
+  (car k at (5 + 26.4 (k - 1)) / 55.6 s): 13 475 steps over the first 2 s (431 s wall, rtf
+  216, before the refactorization), 17 100 steps per simulated second on average over the
+  10 s, 3.5 times the single coach's: every contact event of one of the 40 wheelsets sets the
+  step of the whole train.
+- 0.2 s (perfect rails): sparse 3.7 s wall, 75 steps (load 3.1); dense 53.9 s, 33 steps
+  (load 3.8).
 - 1 car, 438 unknowns, 1 s (load 1.9): sparse 5.4 s (3693 steps, 120 Jacobians, 1206 LUs),
   dense 6.8 s (3733 steps, 135 Jacobians, 1173 LUs).
-- Kernels at the start (benchmarks.wheelrail_speed.kernel_costs, sparse), 1 → 10 cars:
-  residual 115 → 748 us, iteration matrix 8.2 → 58 ms, LU 3.4 → 29 ms, solve 67 → 616 us.
+- Kernels at the start (benchmarks.wheelrail_speed.kernel_costs, sparse), 10 cars: residual
+  549 us, iteration matrix 46 ms (67 residuals), dF/dy' 10.7 ms, LU 19.0 ms new and 8.3 ms
+  refactored (SuperLU: 7.8 ms on the same column order), solve 425 us.
 """
 
 import argparse
