@@ -20,13 +20,13 @@ the GGL multipliers), ``linear_solver`` the one used ("auto" resolved).
 Measured (2 shared cores, the load average given):
 
 - 10 cars, 130 + 80 bodies, 4380 unknowns, sparse, the full 10 s (``--sim-s 10``, load 1.0, one
-  BLAS thread): 3522 s wall, rtf 352, 171 327 steps, 64 610 rejected, 8978 Newton failures, 14
-  993 Jacobians, 88 220 LUs (each a refactorization on the last pivots where they hold,
+  BLAS thread): 3522 s wall, rtf 352, 171327 steps, 64610 rejected, 8978 Newton failures, 14993
+  Jacobians, 88220 LUs (each a refactorization on the last pivots where they hold,
   integrate/sparse_lu.py; the split is not counted). The step rate grows as car after car
-  reaches the irregularities (car k at (5 + 26.4 (k - 1)) / 55.6 s): 13 475 steps over the
-  first 2 s (431 s wall, rtf 216, before the refactorization), 17 100 steps per simulated
-  second on average over the 10 s, 3.5 times the single coach's: every contact event of one of
-  the 40 wheelsets sets the step of the whole train.
+  reaches the irregularities (car k at (5 + 26.4 (k - 1)) / 55.6 s): 13475 steps over the first
+  2 s (431 s wall, rtf 216, before the refactorization), 17100 steps per simulated second on
+  average over the 10 s, 3.5 times the single coach's: every contact event of one of the 40
+  wheelsets sets the step of the whole train.
 - 0.2 s (perfect rails): sparse 3.7 s wall, 75 steps (load 3.1); dense 53.9 s, 33 steps
   (load 3.8).
 - 1 car, 438 unknowns, 1 s (load 1.9): sparse 5.4 s (3693 steps, 120 Jacobians, 1206 LUs),
