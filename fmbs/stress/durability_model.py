@@ -177,6 +177,10 @@ def _linear(cfg, module, name, params):
                      f"{exc}") from None
 
 
+#: the thread counts of the BLAS libraries, set to 1 in the worker processes
+BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
 def _linear_in_worker(script, path, body, name, params):
     """`_linear` in a worker process, the script loaded there."""
     from ..model_script import load_model_script
@@ -198,10 +202,22 @@ def _linear_workers(cfg):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    pool = ProcessPoolExecutor(max_workers=min(len(todo), cores),
-                               mp_context=multiprocessing.get_context("spawn"))
-    return pool, {c["name"]: pool.submit(_linear_in_worker, str(cfg.script), str(cfg.path),
-                                         cfg.body, c["name"], c["params"]) for c in todo}
+    # one BLAS thread in each worker (as dask's workers): processes of two OpenBLAS threads
+    # each on two cores spin against each other (the ICE-1 main job's durability, cold: 32 s
+    # wall, 56 CPU s, against 21.5 s with one thread everywhere)
+    saved = {k: os.environ.get(k) for k in BLAS_THREADS}
+    os.environ.update(dict.fromkeys(BLAS_THREADS, "1"))
+    try:   # spawned at submit, with this environment
+        pool = ProcessPoolExecutor(max_workers=min(len(todo), cores),
+                                   mp_context=multiprocessing.get_context("spawn"))
+        return pool, {c["name"]: pool.submit(_linear_in_worker, str(cfg.script), str(cfg.path),
+                                             cfg.body, c["name"], c["params"]) for c in todo}
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 def _linear_result(cfg, module, c, workers):
