@@ -31,7 +31,8 @@ chapter, §4.4) instead, with its 3× check (mix.check_quasi_static) recorded in
 On a machine with two or more cores the covariance conditions run in worker processes
 (``linear_condition`` in a fresh interpreter each, the script loaded there as here) while this
 process builds the model and recovers the runs' loads; ``FMBS_DURABILITY_PROCESSES=1`` in the
-environment runs them here, one after the other (the results are the same).
+environment runs them here, one after the other (the same results to round-off: the workers
+run one BLAS thread). A worker process that dies is replaced by the computation here.
 """
 
 from __future__ import annotations

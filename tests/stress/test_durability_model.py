@@ -140,8 +140,9 @@ def test_quasi_static_check_is_written_into_the_report(run):
 def test_covariance_condition_in_a_worker_equals_it_here(run, monkeypatch):
     """The covariance condition runs in a worker process on two or more cores (module
     docstring of durability_model) and here with FMBS_DURABILITY_PROCESSES=1: the same code on
-    the same input, so the same damage bit for bit; an error of the worker's
-    linear_condition reaches the user as here; a bad setting is named."""
+    the same input, the worker with one BLAS thread, so the same damage to round-off (1e-10;
+    measured: equal bit for bit); an error of the worker's linear_condition reaches the user
+    as here; a bad setting is named."""
     import fmbs.stress.durability_model as dm
 
     folder, _ = run
@@ -155,7 +156,7 @@ def test_covariance_condition_in_a_worker_equals_it_here(run, monkeypatch):
     monkeypatch.setenv("FMBS_DURABILITY_PROCESSES", "1")
     here = durability(folder / "d.toml", report=False)
     assert started[-1] is None
-    assert np.array_equal(there.mix.damage_per_km, here.mix.damage_per_km)
+    np.testing.assert_allclose(there.mix.damage_per_km, here.mix.damage_per_km, rtol=1e-10)
     cfg = folder / "neg.toml"
     cfg.write_text(CONFIG.replace("corner_hz = 20.0}", "corner_hz = 20.0, wrong = 1}"))
     for processes in ("2", "1"):
@@ -165,3 +166,38 @@ def test_covariance_condition_in_a_worker_equals_it_here(run, monkeypatch):
     monkeypatch.setenv("FMBS_DURABILITY_PROCESSES", "two")
     with pytest.raises(ConfigError, match="FMBS_DURABILITY_PROCESSES must be a whole number"):
         durability(folder / "d.toml", report=False)
+
+
+DYING = """import multiprocessing
+import os
+
+from models.carbody_beam import SIMULATION, build_model, stress_bodies  # noqa: F401
+from models.carbody_beam import linear_condition as _linear_condition
+
+
+def linear_condition(**params):
+    if multiprocessing.parent_process() is not None:  # the worker dies mid-condition
+        os._exit(3)
+    return _linear_condition(**params)
+"""
+
+
+def test_a_worker_that_dies_costs_only_the_time(run, monkeypatch):
+    """A script whose linear_condition kills its worker process (os._exit): the condition is
+    computed here instead (once: counted here), and the damage is that of the run done here
+    (1e-10)."""
+    import fmbs.stress.durability_model as dm
+
+    folder, _ = run
+    here = []
+    real = dm._linear
+    monkeypatch.setattr(dm, "_linear", lambda *a: here.append(a[2]) or real(*a))
+    (folder / "dying.py").write_text(DYING)
+    (folder / "dying.toml").write_text(CONFIG.replace(str(SCRIPT), str(folder / "dying.py"))
+                                       .replace('output = "report"', 'output = "dying"'))
+    monkeypatch.setenv("FMBS_DURABILITY_PROCESSES", "2")
+    res = durability(folder / "dying.toml", report=False)
+    assert here == ["rough"]
+    monkeypatch.setenv("FMBS_DURABILITY_PROCESSES", "1")
+    ref = durability(folder / "d.toml", report=False)
+    np.testing.assert_allclose(res.mix.damage_per_km, ref.mix.damage_per_km, rtol=1e-10)
