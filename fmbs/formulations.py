@@ -140,16 +140,17 @@ class MultibodyDAE:
 
     def absolute_tolerances(self, atol, y0, atol_v=None):
         """atol per component: ``atol`` for q, v (m, rad, m/s, rad/s; ``atol_v`` for v if
-        given) and accelerations; for the multipliers (N, N m) ``atol`` times the force scale
-        max(1, |λ0|∞), so that structurally zero reactions (out-of-plane rows of a planar
-        loop) do not hold the error test to round-off."""
+        given, a number or one per velocity coordinate) and accelerations; for the
+        multipliers (N, N m) ``atol`` times the force scale max(1, |λ0|∞), so that
+        structurally zero reactions (out-of-plane rows of a planar loop) do not hold the
+        error test to round-off."""
         L = self.L
         a = np.full(L.n, float(atol))
         lam0 = y0[L.sl_lam]
         force_scale = max(1.0, float(np.abs(lam0).max()) if lam0.size else 1.0)
         a[L.sl_lam] *= force_scale
         if atol_v is not None:
-            a[L.sl_v] = float(atol_v)
+            a[L.sl_v] = np.asarray(atol_v, dtype=float)
         return a
 
     def index2_mask(self):

@@ -8,9 +8,11 @@ replaces the file at ``out``: a failed or interrupted one is kept beside it as
 ``<stem>.failed.h5`` or ``<stem>.interrupted.h5`` (fmbs/writer.py, "File names").
 """
 
+import fnmatch
 import numbers
 import time
 import warnings
+from collections.abc import Mapping
 from types import SimpleNamespace
 
 import numpy as np
@@ -89,7 +91,16 @@ def check_options(t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, t0=0.0, dt_
     atol_arr = np.asarray(atol, dtype=float) if not isinstance(atol, str) else None
     if atol_arr is None or not np.all(np.isfinite(atol_arr)) or np.any(atol_arr <= 0):
         raise ValueError(f"`atol` must be positive and finite, got {atol!r}.")
-    if atol_v is not None:
+    if isinstance(atol_v, Mapping):
+        if not atol_v:
+            raise ValueError("`atol_v` is an empty mapping; give body-name patterns and their "
+                             "velocity tolerances [m/s, rad/s], or one number.")
+        for pattern, value in atol_v.items():
+            if not isinstance(pattern, str) or not pattern:
+                raise ValueError(f"`atol_v`: the keys are body-name patterns (strings), got "
+                                 f"{pattern!r}.")
+            _positive(f"atol_v[{pattern!r}]", value, " [m/s, rad/s]")
+    elif atol_v is not None:
         _positive("atol_v", atol_v, " [m/s, rad/s]")
     _positive("max_step", max_step, " [s]", allow_inf=True)
     if first_step is not None:
@@ -106,6 +117,31 @@ def check_options(t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, t0=0.0, dt_
     return output_times(float(t0), float(t_end), dt_out)
 
 
+def velocity_tolerances(system, atol, atol_v):
+    """``atol_v`` of ``simulate`` for ``system``: None or a number as given, a mapping as the
+    array of the velocity coordinates' tolerances [m/s, rad/s] (in the order of
+    ``system.coordinate_names()["v"]``, modal velocities with their body): each takes the
+    value of the last pattern (fnmatch) its body's name matches, as in ``{"*": 1e-5,
+    "sleeper_*": 1e-3}``, ``atol`` if none does.
+    A pattern that matches no body (misspelt, or a body of another variant of the model,
+    such as the sleepers of a flexible track) is named in a RuntimeWarning."""
+    if not isinstance(atol_v, Mapping):
+        return atol_v
+    bodies = [name.rsplit(".", 1)[0] for name in system.coordinate_names()["v"]]
+    names = list(dict.fromkeys(bodies))
+    for pattern in atol_v:
+        if not fnmatch.filter(names, pattern):
+            warnings.warn(f"`atol_v`: the pattern {pattern!r} matches no body of "
+                          f"'{system.name}' (its bodies: {', '.join(names[:12])}"
+                          f"{', ...' if len(names) > 12 else ''}).", RuntimeWarning,
+                          stacklevel=3)
+    values = {}
+    for name in names:
+        match = next((p for p in reversed(atol_v) if fnmatch.fnmatchcase(name, p)), None)
+        values[name] = float(atol if match is None else atol_v[match])
+    return np.array([values[b] for b in bodies])
+
+
 def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=None, q0=None,
              v0=None, t0=0.0, dt_out=None, accelerations=False, multipliers=False, out=None,
              progress=False, max_step=np.inf, first_step=None, max_order=5, events=(),
@@ -116,7 +152,10 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
     ----------
     formulation : "ggl" (stabilised index 2) or "index1" (acceleration level + projection).
     rtol, atol : tolerances of the error test on positions and velocities.
-    atol_v : absolute tolerance of the velocities [m/s, rad/s] (default ``atol``). A stiff
+    atol_v : absolute tolerance of the velocities [m/s, rad/s] (default ``atol``), or a
+        mapping from body-name patterns (fnmatch) to the tolerances of those bodies'
+        velocities, the last matching pattern counting (``{"*": 1e-5, "sleeper_*": 1e-3}``),
+        ``atol`` for bodies matched by none (`velocity_tolerances`). A stiff
         light body (the ICE-1 coach's 300 kg sleepers on their pads and the Hertz contact,
         about 300 Hz) has a velocity error ω times its displacement error: one ``atol`` for
         both holds that mode's motion ω times tighter than the positions. Measured on the
@@ -164,6 +203,7 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
     t_eval = check_options(t_end, formulation=formulation, rtol=rtol, atol=atol, t0=t0,
                            dt_out=dt_out, max_step=max_step, first_step=first_step,
                            max_order=max_order, atol_v=atol_v)
+    atol_v_values = velocity_tolerances(system, atol, atol_v)
     if not isinstance(keep_jacobian, bool):
         raise TypeError(f"`keep_jacobian` must be True or False, got {keep_jacobian!r}.")
     if not isinstance(linear_solver, str) or linear_solver not in LINEAR_SOLVERS:
@@ -177,7 +217,9 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
         "formulation": formulation,
         "rtol": rtol,
         "atol": atol,
-        "atol_v": atol if atol_v is None else atol_v,
+        "atol_v": (atol if atol_v is None else
+                   {k: float(v) for k, v in atol_v.items()} if isinstance(atol_v, Mapping)
+                   else atol_v),
         "error_test": {"accelerations": accelerations, "multipliers": multipliers},
         "flexible_bodies": {b.name: b.data.signature() for b in system.model.bodies.values()
                             if hasattr(b, "data") and hasattr(b.data, "signature")},
@@ -185,8 +227,8 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
     try:
         with sigterm_stops(recording):
             sol, wall = _simulate(system, t_end, t_eval, recording, formulation=formulation,
-                                  rtol=rtol, atol=atol, atol_v=atol_v, q0=q0, v0=v0, t0=t0,
-                                  accelerations=accelerations, multipliers=multipliers,
+                                  rtol=rtol, atol=atol, atol_v=atol_v_values, q0=q0, v0=v0,
+                                  t0=t0, accelerations=accelerations, multipliers=multipliers,
                                   progress=progress, max_step=max_step, first_step=first_step,
                                   max_order=max_order, events=events,
                                   keep_jacobian=keep_jacobian, linear_solver=linear_solver)

@@ -166,11 +166,16 @@ PARAMETERS = dict(
 #: ``dict(PARAMETERS, **FIG19_AS_PRINTED)``
 FIG19_AS_PRINTED = dict(arm_d=(1e6, 1e6, 1e6, 1e5, 10.0, 1e5), elastomer_d=(6e4, 6e4, 0.0),
                         longitudinal_damping=500.0)
-#: the sleepers' velocities (about 300 Hz on their pads and the Hertz contact) set the step
-#: with one atol for q and v (benchmarks/coach_rtf.py); atol_v = 1e-5 m/s halves the steps
-#: and keeps the primary spring forces within 0.7 % of their range of a run at rtol 1e-7,
-#: atol 1e-9 (fmbs.simulate's atol_v)
-SIMULATION = dict(t_end=4.0, formulation="ggl", rtol=1e-5, atol=1e-7, atol_v=1e-5, dt_out=0.01,
+#: Velocity tolerances (fmbs.simulate's atol_v, m/s and rad/s): 1e-5 for the vehicle; 1e-3 for
+#: the sleepers, whose modes of about 550 Hz on the Hertz contacts (ζ ≈ 0.5) set the step with
+#: 1e-5 while their nm vibrations are no output, and for the track frames, whose motion the
+#: drivers prescribe. Measured over 1 s at 300 km/h (scenario 3, bearings) against a run at
+#: rtol 1e-7, atol 1e-9 (106 060 steps): 2257 steps instead of 5794 with 1e-5 for all; the
+#: primary-spring forces' RMS error 1.0 % (1e-5 for all: 0.8 %) of their standard deviation,
+#: their largest error 1.0 % (1.3 %) of their range, the wheel loads' RMS error 5.2 % (4.1 %)
+#: (benchmarks/coach_rtf.py). One atol for q and v: 2.2 times the steps again.
+ATOL_V = {"*": 1e-5, "*sleeper_*": 1e-3, "*track_*": 1e-3}
+SIMULATION = dict(t_end=4.0, formulation="ggl", rtol=1e-5, atol=1e-7, atol_v=ATOL_V, dt_out=0.01,
                   keep_jacobian=True,
                   plot=["force/contact_11/lateral_displacement",
                         ["force/primary_11l/wrench:fz", "force/primary_11r/wrench:fz"],

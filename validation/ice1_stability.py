@@ -122,7 +122,8 @@ PAPER_SPEEDS = (100.0, 109.0)
 #: shared machine)
 RUN_AFTER, BISECTION_RUN_AFTER = 80.0, 50.0
 #: integration of the half-sine runs (the coach's own settings, models/ice1_coach.py)
-SIMULATION = dict(formulation="ggl", rtol=1e-5, atol=1e-7, atol_v=1e-5, keep_jacobian=True)
+SIMULATION = dict(formulation="ggl", rtol=1e-5, atol=1e-7, atol_v=ice1_coach.ATOL_V,
+                  keep_jacobian=True)
 #: wheelset lateral displacement on the track [m] past which a run has climbed the flange:
 #: the end of the contact table (ice1_coach.contact_table), where the contact angle of
 #: S1002 on UIC60 1:40 is down to 39° from its 70° at 6.4 mm; such a run counts as unstable

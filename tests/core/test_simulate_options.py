@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import fmbs
-from fmbs.simulate import check_options, output_times
+from fmbs.simulate import check_options, output_times, velocity_tolerances
 
 
 @pytest.mark.parametrize("t_end", [0.3, 0.7, 1.2, 0.25])
@@ -35,6 +35,9 @@ def test_simulate_with_dt_out_stores_t_end(t_end, pendulum):
     ("rtol", "1e-6", "`rtol` must be a positive"),
     ("atol_v", 0.0, "`atol_v` must be a positive"),
     ("atol_v", float("inf"), "`atol_v` must be a positive"),
+    ("atol_v", {}, "`atol_v` is an empty mapping"),
+    ("atol_v", {"sleeper_*": -1e-3}, "`atol_v\\['sleeper_\\*'\\]` must be a positive"),
+    ("atol_v", {1: 1e-3}, "`atol_v`: the keys are body-name patterns"),
 ])
 def test_bad_options_are_refused_by_name(option, value, match):
     with pytest.raises(ValueError, match=match):
@@ -91,3 +94,53 @@ def test_velocity_tolerance_of_a_stiff_oscillator():
     assert runs[1].info["stats"]["n_steps"] < runs[0].info["stats"]["n_steps"]
     assert runs[1].info["atol_v"] == pytest.approx(w * 1e-9)
     assert runs[0].info["atol_v"] == 1e-9
+
+
+def _two_oscillators():
+    """A 300 Hz and a 30 Hz oscillator of 1 kg, uncoupled, x(t) = x0 cos ωt (x0 = 0.1 mm and
+    1 µm)."""
+    model = fmbs.Model("two_oscillators", gravity=(0, 0, 0))
+    for name, f, y, x0 in (("fast", 300.0, 0.0, 1e-4), ("slow", 30.0, 1.0, 1e-6)):
+        w = 2 * np.pi * f
+        body = model.add_body(name, mass=1.0, inertia=(1, 1, 1), position=(0, y, x0))
+        model.add_prismatic(f"guide_{name}", model.ground.add_marker(f"rail_{name}", (0, y, 0)),
+                            body.add_marker("slider"))
+        model.add_spring_damper(f"spring_{name}",
+                                model.ground.add_marker(f"top_{name}", (0, y, 1.0)),
+                                body.marker("slider"), stiffness=w * w, free_length=1.0)
+    return model.finalize()
+
+
+def test_velocity_tolerances_per_body():
+    """A mapping gives each body's six velocities the value of its last matching pattern,
+    ``atol`` to bodies matched by none; a pattern matching no body is named in a warning."""
+    s = _two_oscillators()
+    assert velocity_tolerances(s, 1e-9, None) is None
+    assert velocity_tolerances(s, 1e-9, 2e-6) == 2e-6
+    v = velocity_tolerances(s, 1e-9, {"*": 2e-9, "fa*": 3e-6})
+    assert v.tolist() == [3e-6] * 6 + [2e-9] * 6
+    assert velocity_tolerances(s, 1e-9, {"fa*": 3e-6, "*": 2e-9}).tolist() == [2e-9] * 12
+    assert velocity_tolerances(s, 1e-9, {"slow": 4e-6}).tolist() == [1e-9] * 6 + [4e-6] * 6
+    with pytest.warns(RuntimeWarning, match="the pattern 'sleeper_\\*' matches no body of "
+                                            "'two_oscillators' \\(its bodies: fast, slow\\)"):
+        v = velocity_tolerances(s, 1e-9, {"*": 2e-9, "sleeper_*": 1e-3})
+    assert v.tolist() == [2e-9] * 12
+
+
+def test_velocity_tolerance_of_one_body():
+    """The per-body test on the two oscillators against their closed forms: loosening the
+    300 Hz body's velocities to ω atol takes the steps of loosening all (measured 201
+    against 349 tight), its displacement error still below 0.5 % of x0 (measured 1.9e-7 m);
+    loosening only the 30 Hz body leaves the step to the 300 Hz one (349 steps, the tight
+    run's), so the tolerance reached only the body named. The run records the mapping."""
+    s = _two_oscillators()
+    w = 2 * np.pi * 300.0
+    runs = {k: fmbs.simulate(s, 0.02, rtol=1e-6, atol=1e-9, atol_v=av, dt_out=2e-4)
+            for k, av in (("tight", None), ("all", w * 1e-9), ("fast", {"fast": w * 1e-9}),
+                          ("slow", {"slow": w * 1e-9}))}
+    steps = {k: r.info["stats"]["n_steps"] for k, r in runs.items()}
+    error = {k: np.abs(r.q[:, 2] - 1e-4 * np.cos(w * r.t)).max() for k, r in runs.items()}
+    assert steps["fast"] <= 1.05 * steps["all"] < 0.7 * steps["tight"]
+    assert error["fast"] < 5e-3 * 1e-4
+    assert 0.95 * steps["tight"] <= steps["slow"] <= 1.05 * steps["tight"]
+    assert runs["fast"].info["atol_v"] == {"fast": pytest.approx(w * 1e-9)}
