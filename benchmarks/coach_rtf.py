@@ -17,20 +17,21 @@ cores made one LU 107 ms instead of 1.6 ms). Prints ``{"sim_s": 10, "wall_s": ..
 ..., "steps": ..., "profile": {stage: share}}``; ``--windows 0.5`` prints instead the
 integrator's counters per 0.5 s and the components that limit h (`windows`).
 
-The contact model is that of the scenario runs (validation/ice1_coach.py's CONTACT_MODEL).
-Measured on a quiet machine, one BLAS thread, 438 unknowns, dense LU, best of 1 after the
-loading run:
+The contact model is that of the scenario runs (validation/ice1_coach.py's CONTACT_MODEL),
+the velocity tolerances the coach's (ice1_coach.ATOL_V: 1e-3 m/s for the sleepers and track
+frames, 1e-5 for the vehicle). Measured on a quiet machine, one BLAS thread, 438 unknowns,
+dense LU, best of 1 after the loading run:
 
-| contact | wall | rtf | steps | rejected | LU | iteration matrix | residual | rest |
+| velocity tolerances | wall | rtf | steps | rejected | LU | iteration matrix | residual | rest |
 | --- | --- | --- | --- | --- | --- | --- | --- | --- |
-| roll table, continuous law | 61.8 s | 6.2 | 49 409 | 7 843 | 28 % | 18 % | 14 % | 35 % |
-| roll table, multi-Hertz | 103.5 s | 10.3 | 84 592 | 21 934 | 42 % | 17 % | 16 % | 19 % |
+| ATOL_V | 23.0 s | 2.3 | 25 960 | 2 575 | 36 % | 20 % | 19 % | 18 % |
+| 1e-5 for all | 61.8 s | 6.2 | 49 409 | 7 843 | 28 % | 18 % | 14 % | 35 % |
 
-Kernels at the run's states: residual 73 us, iteration matrix 5.7 ms (one per Jacobian,
-the contact columns differenced), dense LU 1.56 ms, solve 30 us. The component with the
-largest weighted error is a sleeper's vertical or roll velocity in most accepted steps (the
-sleepers' modes, 300 kg on 88 MN/m pads and the Hertz contact, about 300 Hz; the last
-version's ``--windows`` run).
+Kernels at the run's states: residual 74 us, iteration matrix 5.2 ms (one per Jacobian,
+the contact columns differenced), dense LU 1.63 ms, solve 28 us. With 1e-5 for all the
+component with the largest weighted error was a sleeper's roll or vertical velocity in most
+accepted steps (modes of about 550 Hz on the Hertz contacts); with ATOL_V it is a
+wheelset's roll velocity (docs/ice1_coach.md, "Speed").
 """
 
 import argparse
@@ -44,7 +45,8 @@ from fmbs import compiled
 from fmbs.formulations import MultibodyDAE
 from fmbs.integrate import bdf
 from fmbs.integrate.stepper import BDF
-from fmbs.simulate import linear_algebra
+from fmbs.simulate import linear_algebra, velocity_tolerances
+from models import ice1_coach
 
 SIM_S = 10.0
 
@@ -84,8 +86,10 @@ def windows(t_end=SIM_S, width=0.5, linear_solver="dense"):
     y0, yp0 = dae.initial_values(q0, None, 0.0)
     names = [_group(n) for n in dae.component_names()]
     solver, jac, jac_yp = linear_algebra(linear_solver, dae, 0.0, y0, yp0, True)
-    bdf_ = BDF(compiled.residual_jit, 0.0, y0, yp0, t_end, rtol=1e-5,
-               atol=dae.absolute_tolerances(1e-7, y0), jac=jac,
+    opts = ice1_coach.SIMULATION
+    atol_v = velocity_tolerances(system, opts["atol"], opts["atol_v"])
+    bdf_ = BDF(compiled.residual_jit, 0.0, y0, yp0, t_end, rtol=opts["rtol"],
+               atol=dae.absolute_tolerances(opts["atol"], y0, atol_v), jac=jac,
                jac_yp=jac_yp, error_scale=dae.error_scale(),
                index2=dae.index2_mask(), jitted=True, args=dae.args, linear_solver=solver)
     n = y0.size

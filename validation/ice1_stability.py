@@ -121,8 +121,10 @@ PAPER_SPEEDS = (100.0, 109.0)
 #: of the bisection's (≥ 3 cycles at 3 Hz above 40 m/s; the runs take ~10 min each on the
 #: shared machine)
 RUN_AFTER, BISECTION_RUN_AFTER = 80.0, 50.0
-#: integration of the half-sine runs (the coach's own settings, models/ice1_coach.py)
-SIMULATION = dict(formulation="ggl", rtol=1e-5, atol=1e-7, atol_v=ice1_coach.ATOL_V,
+#: integration of the half-sine runs (the coach's own settings, models/ice1_coach.py, on the
+#: rigid track: no sleepers, the driven track frames at 1e-3 m/s)
+SIMULATION = dict(formulation="ggl", rtol=1e-5, atol=1e-7,
+                  atol_v={"*": 1e-5, "*track_*": ice1_coach.ATOL_V["*track_*"]},
                   keep_jacobian=True)
 #: wheelset lateral displacement on the track [m] past which a run has climbed the flange:
 #: the end of the contact table (ice1_coach.contact_table), where the contact angle of
