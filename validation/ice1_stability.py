@@ -32,7 +32,7 @@ Measured (S1002/UIC60 1:40, linearized at y = 0; figures in result.json):
   260 kN s/m; 25 kN/m of coil shear beside the 0.35 MN/m beyond the clearance barely counts.
 - Adaptation 2, linear (the readings of Fig. 19: models/ice1_coach.py, "Data choices"):
   the default ("elastomers": bushing damping of a rubber of loss factor 0.1, the primary
-  spring undamped but vertically as §6.2.3 says, the §5.2 yaw dampers) 427 km/h (bogie
+  spring undamped but vertically as §6.2.3 says, the §5.2 yaw dampers) 429 km/h (bogie
   lateral hunting, frames and wheelsets, 6.7 Hz), above the paper's 360 (stable) – 392
   (unstable) km/h, which are nonlinear. Fig. 19 as printed ("elastomers_fig19": the
   bushing's C^tArm = 1e6 N s/m viscous, d_xx = d_yy = 6e4 N s/m in the spring, the 500 N
@@ -42,18 +42,18 @@ Measured (S1002/UIC60 1:40, linearized at y = 0; figures in result.json):
   damping saves it. The default without the §5.2 dampers ("elastomers_no_dampers") 289 km/h:
   the soft guidance (yaw stiffness of the wheelset in the frame 1.92e7 N m/rad against
   1.04e8 in adaptation 1) needs the yaw damping of the bogie, as adaptation 1 does less.
-- Adaptation 2, half-sine: the 15 mm, 20 m deviation at 100 m/s moves the rails 15 mm
-  sideways in 50 ms (14.8 m/s²) and drives the leading wheelset onto its flange. With each
-  wheel's contact from the roll table (wheelrail/roll_table.py, exact off the two-point pose)
-  the coach recovers at 360 km/h (σ = −0.34 1/s) and at 392 km/h (σ = −0.29 1/s), and the
-  bisection finds the nonlinear critical speed at 406 km/h (404 stable, 410, 416 and
-  440 km/h unstable, 5.1 Hz; with the ±20 mrad table, which the multi-Hertz law of the
+- Adaptation 2, half-sine: the 15 mm, 20 m deviation at 100 m/s moves the rails 15 mm sideways in
+  50 ms (14.8 m/s²) and drives the leading wheelset onto its flange. With each wheel's contact
+  from the roll table (wheelrail/roll_table.py, exact off the two-point pose) the coach recovers
+  at 360 km/h (σ = −0.31 1/s) and at 392 km/h (σ = −0.29 1/s), and the bisection finds the
+  nonlinear critical speed at 406 km/h (404 stable, 410, 416 and 440 km/h unstable, 5.8 Hz; 583 s
+  of wall time for the seven runs; with the ±20 mrad table, which the multi-Hertz law of the
   second point keeps: the continuous law linearizes differently at the centred wheel,
   wheelrail/roll_table.py). The paper: stable at 360, unstable at 392 km/h. The contact's
-  first-order distance of the lateral table, used before, let the leading wheelset sink
-  into the rail at its flange during the deviation from 216 km/h on;
-  a run that rolls a wheelset beyond the roll table still ends (`nonlinear_critical` then
-  narrows the speeds between the last stable run and the lowest such one).
+  first-order distance of the lateral table, used before, let the leading wheelset sink into the
+  rail at its flange during the deviation from 216 km/h on; a run that rolls a wheelset beyond the
+  roll table still ends (`nonlinear_critical` then narrows the speeds between the last stable run
+  and the lowest such one).
 - Conicity: the linearization at y = 0 sees the local slope of the table, λ0 = 0.111
   (S1002 on UIC60 1:40 has two-point contact within ±0.2 mm of the centre); the 15 mm
   deviation drives the wheelsets to amplitudes where the harmonic conicity is 0.37 (1 mm),
@@ -122,10 +122,9 @@ PAPER_SPEEDS = (100.0, 109.0)
 #: shared machine)
 RUN_AFTER, BISECTION_RUN_AFTER = 80.0, 50.0
 #: integration of the half-sine runs (the coach's own settings, models/ice1_coach.py, on the
-#: rigid track: no sleepers, the driven track frames at 1e-3 m/s)
-SIMULATION = dict(formulation="ggl", rtol=1e-5, atol=1e-7,
-                  atol_v={"*": 1e-5, "*track_*": ice1_coach.ATOL_V["*track_*"]},
-                  keep_jacobian=True)
+#: rigid track: its velocity tolerances but the sleepers')
+SIMULATION = dict(formulation="ggl", rtol=1e-5, atol=1e-7, keep_jacobian=True,
+                  atol_v={k: v for k, v in ice1_coach.ATOL_V.items() if "sleeper" not in k})
 #: wheelset lateral displacement on the track [m] past which a run has climbed the flange:
 #: the end of the contact table (ice1_coach.contact_table), where the contact angle of
 #: S1002 on UIC60 1:40 is down to 39° from its 70° at 6.4 mm; such a run counts as unstable
