@@ -123,18 +123,12 @@ def velocity_tolerances(system, atol, atol_v):
     ``system.coordinate_names()["v"]``, modal velocities with their body): each takes the
     value of the last pattern (fnmatch) its body's name matches, as in ``{"*": 1e-5,
     "sleeper_*": 1e-3}``, ``atol`` if none does.
-    A pattern that matches no body (misspelt, or a body of another variant of the model,
-    such as the sleepers of a flexible track) is named in a RuntimeWarning."""
+    Patterns that match no body are ignored, so that the variants of a model share one
+    mapping (the ICE-1 coach's trailing arms exist in one adaptation only)."""
     if not isinstance(atol_v, Mapping):
         return atol_v
     bodies = [name.rsplit(".", 1)[0] for name in system.coordinate_names()["v"]]
     names = list(dict.fromkeys(bodies))
-    for pattern in atol_v:
-        if not fnmatch.filter(names, pattern):
-            warnings.warn(f"`atol_v`: the pattern {pattern!r} matches no body of "
-                          f"'{system.name}' (its bodies: {', '.join(names[:12])}"
-                          f"{', ...' if len(names) > 12 else ''}).", RuntimeWarning,
-                          stacklevel=3)
     values = {}
     for name in names:
         match = next((p for p in reversed(atol_v) if fnmatch.fnmatchcase(name, p)), None)

@@ -113,7 +113,7 @@ def _two_oscillators():
 
 def test_velocity_tolerances_per_body():
     """A mapping gives each body's six velocities the value of its last matching pattern,
-    ``atol`` to bodies matched by none; a pattern matching no body is named in a warning."""
+    ``atol`` to bodies matched by none; a pattern matching no body is ignored."""
     s = _two_oscillators()
     assert velocity_tolerances(s, 1e-9, None) is None
     assert velocity_tolerances(s, 1e-9, 2e-6) == 2e-6
@@ -121,9 +121,7 @@ def test_velocity_tolerances_per_body():
     assert v.tolist() == [3e-6] * 6 + [2e-9] * 6
     assert velocity_tolerances(s, 1e-9, {"fa*": 3e-6, "*": 2e-9}).tolist() == [2e-9] * 12
     assert velocity_tolerances(s, 1e-9, {"slow": 4e-6}).tolist() == [1e-9] * 6 + [4e-6] * 6
-    with pytest.warns(RuntimeWarning, match="the pattern 'sleeper_\\*' matches no body of "
-                                            "'two_oscillators' \\(its bodies: fast, slow\\)"):
-        v = velocity_tolerances(s, 1e-9, {"*": 2e-9, "sleeper_*": 1e-3})
+    v = velocity_tolerances(s, 1e-9, {"*": 2e-9, "sleeper_*": 1e-3})  # no sleepers here
     assert v.tolist() == [2e-9] * 12
 
 
