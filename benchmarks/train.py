@@ -1,13 +1,13 @@
 """Real-time factor of the 10-car ICE-1 train (issue 18, section 2's last target: a 10-car train
 of the coach model runs 10 s of straight track at 200 km/h; report its real-time factor).
 
-The case is models/ice1_train.py (``--cars`` coaches, 13 vehicle bodies and 8 track-frame
-bodies each, couplers between the carbodies) with the coach's integrator options
-(ice1_coach.SIMULATION: GGL, rtol 1e-5, atol 1e-7, atol_v 1e-5, the Jacobian kept over changes
-of h, output every 10 ms). One run after a 1 ms run that loads the compiled kernels (numba's
-cache; not timed); build and finalize are timed apart from the run. rtf = wall / simulated
-time; ``machine_load`` is the 1-minute load average at the end (2 shared cores here: a load
-of 4 roughly halves the speed).
+The case is models/ice1_train.py (``--cars`` coaches, 13 vehicle bodies and 8 track-frame bodies
+each, couplers between the carbodies) with the coach's integrator options (ice1_coach.SIMULATION:
+GGL, rtol 1e-5, atol 1e-7, the velocity tolerances ice1_coach.ATOL_V, the Jacobian kept over
+changes of h, output every 10 ms). One run after a 1 ms run that loads the compiled kernels
+(numba's cache; not timed); build and finalize are timed apart from the run. rtf = wall /
+simulated time; ``machine_load`` is the 1-minute load average at the end (2 shared cores here: a
+load of 4 roughly halves the speed).
 
     python -m benchmarks.train --json [--cars 10] [--sim-s 10] [--solver auto|dense|sparse]
 
@@ -19,14 +19,18 @@ the GGL multipliers), ``linear_solver`` the one used ("auto" resolved).
 
 Measured (2 shared cores, the load average given):
 
+- 10 cars, the first 2 s, with ice1_coach.ATOL_V (the sleepers and track frames at 1e-3 m/s,
+  load 1.4, one BLAS thread): 155 s wall, rtf 78, 7459 steps, 2205 rejected, 595 Newton
+  failures, 934 Jacobians, 3934 LUs. With 1e-5 for all (the figures below): 13475 steps and
+  431 s before the LU refactorization.
 - 10 cars, 130 + 80 bodies, 4380 unknowns, sparse, the full 10 s (``--sim-s 10``, load 1.0, one
-  BLAS thread): 3522 s wall, rtf 352, 171327 steps, 64610 rejected, 8978 Newton failures, 14993
-  Jacobians, 88220 LUs (each a refactorization on the last pivots where they hold,
-  integrate/sparse_lu.py; the split is not counted). The step rate grows as car after car
-  reaches the irregularities (car k at (5 + 26.4 (k - 1)) / 55.6 s): 13475 steps over the first
-  2 s (431 s wall, rtf 216, before the refactorization), 17100 steps per simulated second on
-  average over the 10 s, 3.5 times the single coach's: every contact event of one of the 40
-  wheelsets sets the step of the whole train.
+  BLAS thread, 1e-5 m/s for all velocities): 3522 s wall, rtf 352, 171327 steps, 64610 rejected,
+  8978 Newton failures, 14993 Jacobians, 88220 LUs (each a refactorization on the last pivots
+  where they hold, integrate/sparse_lu.py; the split is not counted). The step rate grows as car
+  after car reaches the irregularities (car k at (5 + 26.4 (k - 1)) / 55.6 s): 13475 steps over
+  the first 2 s (431 s wall, rtf 216, before the refactorization), 17100 steps per simulated
+  second on average over the 10 s, 3.5 times the single coach's: every contact event of one of the
+  40 wheelsets sets the step of the whole train.
 - 0.2 s (perfect rails): sparse 3.7 s wall, 75 steps (load 3.1); dense 53.9 s, 33 steps
   (load 3.8).
 - 1 car, 438 unknowns, 1 s (load 1.9): sparse 5.4 s (3693 steps, 120 Jacobians, 1206 LUs),
