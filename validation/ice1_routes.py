@@ -23,18 +23,22 @@ carbody) on straight track at 200 km/h over ERRI B176 low-level rails.
 
 The time run is cached in OUT under the key of its settings.
 
-Measured (10 s run, 8.5 s of record, 54 249 steps, 863 s wall on the loaded shared machine;
-the covariance 119 s; the six hot spots are sole-bar and cantrail fibres at nodes 13, 14, 16):
+Measured (10 s run, 8.5 s of record, the continuous law of the second contact point,
+ice1_coach.ATOL_V: 49 016 steps, 104 s wall beside another run; the covariance 8 s; the six
+hot spots are cantrail and sole-bar fibres at nodes 14–17):
 
-- σ_xx RMS: time 1.14–1.20 MPa (±0.03–0.07 MPa, 1 σ of the record), covariance in the
-  run's band 1.02–1.06 MPa, over all wavelengths 1 % more: the covariance is 0.88–0.92 of
-  the time run. Of the 8–12 % difference, the record's scatter explains about half; the rest
-  is the linearization: the Gaussian describing function holds each contact at one
-  equivalent conicity, where the run sees the two-point contact of S1002 on UIC60 1:40 near
-  the centre (a stiffer coupling at small amplitudes, validation/ice1_stability.py).
-- Damage per km (range curve, slopes 3 and 5): rainflow 5.5–8.2e-11, Dirlik in the band
-  4.3–5.1e-11 (0.58–0.90 of rainflow), over all wavelengths 4.8–5.7e-11: the RMS ratio to
+- σ_xx RMS: time 1.14–1.20 MPa (±0.12–0.14 MPa, 1 σ of the record), covariance in the
+  run's band 1.02–1.06 MPa, over all wavelengths 1 % more: the covariance is 0.886–0.893 of
+  the time run, within the record's scatter. What remains is the linearization: the Gaussian
+  describing function holds each contact at one equivalent conicity, where the run sees the
+  two-point contact of S1002 on UIC60 1:40 near the centre (a stiffer coupling at small
+  amplitudes, validation/ice1_stability.py).
+- Damage per km (range curve, slopes 3 and 5): rainflow 7.6–9.5e-11, Dirlik in the band
+  4.3–5.3e-11 (0.55–0.59 of rainflow), over all wavelengths 4.8–5.9e-11: the RMS ratio to
   the power 4–5, as the lower branch's slope 5 makes it.
+- With 1e-5 m/s for every velocity (90 591 steps, 220 s) the RMS agree to 0.1 % and the
+  rainflow damages to 0.5 %. The multi-Hertz law's run (the last version: 54 249 steps) gave
+  the ratios 0.88–0.92 and 0.58–0.90, rainflow 5.5–8.2e-11, at nodes 13, 14 and 16.
 - Before the spectral route integrated the curve as given (fatigue.damage_intensity_sn),
   Dirlik continued the slope 3 below the knee: the main job's covariance condition (this
   condition) gave 7.0e-9 per km; on the curve as given it gives 5.6e-11, beside the 300 km/h

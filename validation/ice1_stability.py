@@ -46,7 +46,7 @@ Measured (S1002/UIC60 1:40, linearized at y = 0; figures in result.json):
   50 ms (14.8 m/s²) and drives the leading wheelset onto its flange. With each wheel's contact
   from the roll table (wheelrail/roll_table.py, exact off the two-point pose) the coach recovers
   at 360 km/h (σ = −0.31 1/s) and at 392 km/h (σ = −0.29 1/s), and the bisection finds the
-  nonlinear critical speed at 406 km/h (404 stable, 410, 416 and 440 km/h unstable, 5.8 Hz; 583 s
+  nonlinear critical speed at 406 km/h (404 stable, 410, 416 and 440 km/h unstable, 5.8 Hz; 441 s
   of wall time for the seven runs; with the ±20 mrad table, which the multi-Hertz law of the
   second point keeps: the continuous law linearizes differently at the centred wheel,
   wheelrail/roll_table.py). The paper: stable at 360, unstable at 392 km/h. The contact's
