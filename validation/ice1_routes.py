@@ -23,22 +23,24 @@ carbody) on straight track at 200 km/h over ERRI B176 low-level rails.
 
 The time run is cached in OUT under the key of its settings.
 
-Measured (10 s run, 8.5 s of record, the continuous law of the second contact point,
-ice1_coach.ATOL_V: 49 016 steps, 104 s wall beside another run; the covariance 8 s; the six
-hot spots are cantrail and sole-bar fibres at nodes 14–17):
+Measured (10 s run, 8.5 s of record, the main job's contact law, ice1_chain.CONTACT_MODEL =
+"roll-continuous", and velocity tolerances, ice1_coach.ATOL_V: 14 093 steps, 19 s wall; the
+covariance 6 s; the six hot spots are sole-bar and cantrail fibres at nodes 13–15):
 
-- σ_xx RMS: time 1.14–1.20 MPa (±0.12–0.14 MPa, 1 σ of the record), covariance in the
-  run's band 1.02–1.06 MPa, over all wavelengths 1 % more: the covariance is 0.886–0.893 of
-  the time run, within the record's scatter. What remains is the linearization: the Gaussian
-  describing function holds each contact at one equivalent conicity, where the run sees the
-  two-point contact of S1002 on UIC60 1:40 near the centre (a stiffer coupling at small
-  amplitudes, validation/ice1_stability.py).
-- Damage per km (range curve, slopes 3 and 5): rainflow 7.6–9.5e-11, Dirlik in the band
-  4.3–5.3e-11 (0.55–0.59 of rainflow), over all wavelengths 4.8–5.9e-11: the RMS ratio to
-  the power 4–5, as the lower branch's slope 5 makes it.
-- With 1e-5 m/s for every velocity (90 591 steps, 220 s) the RMS agree to 0.1 % and the
-  rainflow damages to 0.5 %. The multi-Hertz law's run (the last version: 54 249 steps) gave
-  the ratios 0.88–0.92 and 0.58–0.90, rainflow 5.5–8.2e-11, at nodes 13, 14 and 16.
+- σ_xx RMS: time 1.09–1.18 MPa (±0.10–0.14 MPa, 1 σ of the record), covariance in the
+  run's band 1.02–1.06 MPa, over all wavelengths 1 % more: the covariance is 0.89–0.95
+  (median 0.92) of the time run, within the record's scatter. What remains is the
+  linearization: the Gaussian describing function holds each contact at one equivalent
+  conicity, where the run sees the two-point contact of S1002 on UIC60 1:40 near the centre
+  (a stiffer coupling at small amplitudes, validation/ice1_stability.py).
+- Damage per km (range curve, slopes 3 and 5): rainflow 6.3–8.8e-11, Dirlik in the band
+  4.3–5.2e-11 (0.57–0.75 of rainflow, median 0.66), over all wavelengths 4.8–5.7e-11: the
+  RMS ratio to the power 4–5, as the lower branch's slope 5 makes it.
+- The time run used the multi-Hertz law of the roll table (build_model's default) before:
+  49 016 steps with ATOL_V and 90 591 with 1e-5 m/s for all velocities, which agreed to
+  0.1 % in RMS and 0.5 % in rainflow damage; ratios 0.89 and 0.55–0.59, rainflow
+  7.6–9.5e-11 at nodes 14–17. The version before those (54 249 steps) gave 0.88–0.92 and
+  0.58–0.90.
 - Before the spectral route integrated the curve as given (fatigue.damage_intensity_sn),
   Dirlik continued the slope 3 below the knee: the main job's covariance condition (this
   condition) gave 7.0e-9 per km; on the curve as given it gives 5.6e-11, beside the 300 km/h
@@ -87,12 +89,13 @@ def time_model(t_end=T_END):
     L = _track_length(t_end, V)
     return coach.build_model("bearings", carbody="flexible", track="flexible",
                              track_geometry=Track([Straight(L)]), speed=V,
-                             rails=coach.irregular_rails(L, SEED), t_end=t_end)
+                             rails=coach.irregular_rails(L, SEED), t_end=t_end,
+                             contact_model=ice1_chain.CONTACT_MODEL)
 
 
 def _key(t_end):
-    settings = (SPEED_KMH, t_end, SEED, DT_OUT, sorted((k, repr(v)) for k, v in
-                                                       coach.SIMULATION.items()),
+    settings = (SPEED_KMH, t_end, SEED, DT_OUT, ice1_chain.CONTACT_MODEL,
+                sorted((k, repr(v)) for k, v in coach.SIMULATION.items()),
                 Path(coach.__file__).read_bytes(), sorted((k, repr(v)) for k, v in
                                                           coach.PARAMETERS.items()))
     return hashlib.sha256(repr(settings).encode()).hexdigest()[:16]
