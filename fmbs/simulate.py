@@ -151,7 +151,7 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
         velocities, the last matching pattern counting (``{"*": 1e-5, "sleeper_*": 1e-3}``),
         ``atol`` for bodies matched by none (`velocity_tolerances`). A stiff
         light body (the ICE-1 coach's 300 kg sleepers on their pads and the Hertz contact,
-        about 300 Hz) has a velocity error ω times its displacement error: one ``atol`` for
+        about 550 Hz) has a velocity error ω times its displacement error: one ``atol`` for
         both holds that mode's motion ω times tighter than the positions. Measured on the
         coach (0.5 s at 300 km/h, rtol 1e-5, atol 1e-7): atol_v 1e-5 takes 2153 steps
         against 4724, its primary spring forces within 35 N (0.7 % of their range) of a run
