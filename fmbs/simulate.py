@@ -88,9 +88,10 @@ def check_options(t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, t0=0.0, dt_
             or not np.isfinite(t_end) or t_end <= t0):
         raise ValueError(f"`t_end` must be a finite number > t0 = {t0} s, got {t_end!r}.")
     _positive("rtol", rtol, "")
-    atol_arr = np.asarray(atol, dtype=float) if not isinstance(atol, str) else None
-    if atol_arr is None or not np.all(np.isfinite(atol_arr)) or np.any(atol_arr <= 0):
-        raise ValueError(f"`atol` must be positive and finite, got {atol!r}.")
+    if isinstance(atol, bool) or not isinstance(atol, numbers.Real) or not (
+            np.isfinite(atol) and atol > 0):
+        raise ValueError(f"`atol` must be positive and finite, one number for all positions "
+                         f"and velocities (per body: `atol_v`), got {atol!r}.")
     if isinstance(atol_v, Mapping):
         if not atol_v:
             raise ValueError("`atol_v` is an empty mapping; give body-name patterns and their "

@@ -26,6 +26,7 @@ def test_simulate_with_dt_out_stores_t_end(t_end, pendulum):
 @pytest.mark.parametrize("option, value, match", [
     ("rtol", 0.0, "`rtol` must be a positive"),
     ("atol", -1.0, "`atol` must be positive"),
+    ("atol", [1e-6, 1e-6], "`atol` must be positive and finite, one number"),
     ("dt_out", 0.0, "`dt_out` must be a positive"),
     ("dt_out", -0.01, "`dt_out` must be a positive"),
     ("dt_out", float("nan"), "`dt_out` must be a positive"),
@@ -125,12 +126,13 @@ def test_velocity_tolerances_per_body():
     assert v.tolist() == [2e-9] * 12
 
 
-def test_velocity_tolerance_of_one_body():
+def test_velocity_tolerance_of_one_body(tmp_path):
     """The per-body test on the two oscillators against their closed forms: loosening the
     300 Hz body's velocities to ω atol takes the steps of loosening all (measured 201
     against 349 tight), its displacement error still below 0.5 % of x0 (measured 1.9e-7 m);
     loosening only the 30 Hz body leaves the step to the 300 Hz one (349 steps, the tight
-    run's), so the tolerance reached only the body named. The run records the mapping."""
+    run's), so the tolerance reached only the body named. The run records the mapping, also
+    in its result file."""
     s = _two_oscillators()
     w = 2 * np.pi * 300.0
     runs = {k: fmbs.simulate(s, 0.02, rtol=1e-6, atol=1e-9, atol_v=av, dt_out=2e-4)
@@ -142,3 +144,7 @@ def test_velocity_tolerance_of_one_body():
     assert error["fast"] < 5e-3 * 1e-4
     assert 0.95 * steps["tight"] <= steps["slow"] <= 1.05 * steps["tight"]
     assert runs["fast"].info["atol_v"] == {"fast": pytest.approx(w * 1e-9)}
+    # the mapping goes into the result file's info and back
+    path = tmp_path / "run.h5"
+    fmbs.simulate(s, 0.002, rtol=1e-6, atol=1e-9, atol_v={"fast": w * 1e-9}, out=path)
+    assert fmbs.Results.load(path).info["atol_v"] == {"fast": pytest.approx(w * 1e-9)}
