@@ -30,7 +30,13 @@ from .forces.friction import DELTA_MAX, STATE, STRIBECK_ZONE, friction_capacity,
 from .forces.spring_damper import _spring_damper_jit
 from .forces.tyre import _tyre_jit
 from .forces.user import _user_jit
-from .joints.primitives import dense_rows, evaluate_rows, marker_states
+from .joints.primitives import (
+    dense_rows,
+    evaluate_rows,
+    frame_force_frames,
+    frame_states,
+    marker_states,
+)
 from .kernel_args import Layout, group_loader, pack
 from .kernel_linalg import solve
 from .rotations import quaternion_from_rotation_vector, quaternion_multiply, quaternion_rate_matrix
@@ -50,7 +56,8 @@ LAYOUT = Layout([
                ("keep_rows", "i8", 1), ("tf_breaks", "f8", 1), ("tf_coeffs", "f8", 2),
                ("tf_first_piece", "i8", 1), ("tf_harmonics", "f8", 2), ("w_mask", "f8", 2),
                ("spin_body", "i8", 1), ("spin_axis", "i8", 1), ("row_fun", "i8", 1),
-               ("uparams", "f8", 2), ("constraint_addr", "i8", 1)]),
+               ("uparams", "f8", 2), ("constraint_addr", "i8", 1), ("marker_frame", "i8", 1),
+               ("frame_fn", "i8", 2)]),
     # the force families' arrays and channels, as each family declares them (forces/*.py)
     *[(name, list(cls.arrays)) for name, cls in FAMILIES.items()],
     ("channels", [(name, "f8", 2) for name in FAMILIES]),
@@ -59,7 +66,7 @@ LAYOUT = Layout([
                  ("mV", "f8", 2), ("mW", "f8", 2), ("phi", "f8", 1), ("G_blk", "f8", 3),
                  ("G_body", "i8", 2), ("G_mod", "f8", 2), ("phit", "f8", 1),
                  ("gamma", "f8", 1), ("fvals", "f8", 2), ("f", "f8", 2),
-                 ("r0", "f8", 1), ("r1", "f8", 1), ("yy", "f8", 1)]),
+                 ("r0", "f8", 1), ("r1", "f8", 1), ("yy", "f8", 1), ("frames", "f8", 2)]),
     ("layout", [("offsets", "i8", 1)]),
     ("jacobian", [("colour_ptr", "i8", 1), ("colour_bodies", "i8", 1), ("rows_ptr", "i8", 1),
                   ("rows_idx", "i8", 1), ("M_rigid", "f8", 2), ("inv_m", "f8", 1),
@@ -164,10 +171,10 @@ def _pack(s, n, layout, jac, st, harmonics=None):
              s.row_mi, s.row_mj, s.row_ai, s.row_bj, s.row_drv, st.rows, tf.breaks,
              st.tf_coeffs, tf.first_piece, tf.harmonics if harmonics is None else harmonics,
              s.w_mask, s.spin_body, s.spin_axis, s.row_fun, st.constraint_params,
-             s.constraint_addr)
+             s.constraint_addr, s.marker_frame, s.frame_fn)
     scratch = (s._r, s._R, s._vel, s._w, s._wc, s._mP, s._mA, s._mS, s._mV, s._mW, s._phi,
                s._G_blk, s._G_body, s._G_mod, s._phit, s._gamma, s._fvals, s._f, np.zeros(n),
-               np.zeros(n), np.zeros(n))
+               np.zeros(n), np.zeros(n), s._frames)
     flex = (s.flex_dims(), s.flex_body, s.flex_qoff, s.flex_order, s.flex_inv_ptr, s.flex_inv,
             s.flex_kg_ptr, s.flex_kg, s.flex_omega2, s.flex_damping, s.fm_marker, s.fm_body,
             s.fm_Phit, s.fm_Phir, s.marker_flex, s.marker_body_force, s._ms, s._mRe, s._Jl,
@@ -224,9 +231,10 @@ def _evaluate(t, q, v, lam_full, h, flex):
     systems without flexible bodies: numba then prunes those branches before typing, and their
     kernels are never compiled for a rigid system."""
     (mass, J, gravity, mb, ms0, mR0, kind, mi, mj, ai, bj, drv, keep, tb, tc, tfp, th, w_mask,
-     spin_body, spin_axis, row_fun, uparams, constraint_addr) = _group(h, G_MODEL)
+     spin_body, spin_axis, row_fun, uparams, constraint_addr, marker_frame,
+     frame_fn) = _group(h, G_MODEL)
     (r, R, vel, w, wc, P, A, S, V, W, phi, G_blk, G_body, G_mod, phit, gamma, fvals, f, _, _,
-     _) = _group(h, G_SCRATCH)
+     _, FK) = _group(h, G_SCRATCH)
     (dims, fb_body, fb_qoff, fb_order, fb_inv_ptr, inv_flat, fb_kg_ptr, kg_flat, omega2, tzo,
      fm_marker, fm_body, Phit, Phir, marker_flex, mb_f, ms, mR, Jl, r_f, R_f, fq, rates,
      fgen) = _group(h, G_FLEX)
@@ -234,18 +242,23 @@ def _evaluate(t, q, v, lam_full, h, flex):
     nq_rigid, nv_rigid = dims[0], dims[1]
     nb = mass.size
     body_kinematics(q, v, w_mask, r, R, vel, w, wc)
+    if fvals.shape[0] > 0:
+        _eval_table(tb, tc, tfp, th, t, fvals)
+    if frame_fn.shape[0] > 0:
+        frame_states(frame_fn, fvals, FK)
     if flex is not None and fm_marker.size > 0:
         flexk.marker_poses(q, nq_rigid, fm_marker, fm_body, fb_qoff, Phit, Phir, ms0, mR0, ms,
                            mR, Jl, rates)
-    marker_states(mb, ms, mR, r, R, vel, wc, P, A, S, V, W)
+    marker_states(mb, marker_frame, ms, mR, r, R, vel, wc, FK, P, A, S, V, W)
     if flex is not None and fm_marker.size > 0:
         flexk.marker_rates(v, nv_rigid, fm_marker, fm_body, fb_qoff, fb_body, Phit, Phir, Jl, R,
                            V, W, rates)
     flexk.pseudo_bodies(nb, fm_marker, fm_body, fb_body, r, R, P, r_f, R_f)
-    if fvals.shape[0] > 0:
-        _eval_table(tb, tc, tfp, th, t, fvals)
-    evaluate_rows(kind, mi, mj, ai, bj, drv, mb, P, A, S, V, W, R, w_mask, fvals, phi, G_blk,
-                  G_body, G_mod, phit, gamma, t, constraint_addr, row_fun, uparams)
+    if frame_fn.shape[0] > 0:
+        frame_force_frames(nb + fm_marker.size, FK, r_f, R_f)
+    evaluate_rows(kind, mi, mj, ai, bj, drv, mb, marker_frame, FK, P, A, S, V, W, R, w_mask,
+                  fvals, phi, G_blk, G_body, G_mod, phit, gamma, t, constraint_addr, row_fun,
+                  uparams)
     if flex is not None and fm_marker.size > 0:
         flexk.constraint_columns(kind.size, mi, mj, marker_flex, mb, fm_body, fb_qoff, Phit,
                                  Phir, Jl, R, S, W, w, rates, G_blk, G_body, G_mod, gamma)

@@ -11,7 +11,9 @@ the force elements absorb and do not store (dampers, the damping of bushings and
 joint friction) plus that of the modal damping, Σ 2 ζ_k ω_k η̇_k², and P_ext the power of
 the applied loads, of the user forces whose power is not split, and of the constraints: their
 forces −Gᵀλ deliver −λᵀ G v = λᵀ Φ_t (G v + Φ_t = 0), the work of the drivers and of other
-time-dependent constraints; fixed joints do none. So the balance
+time-dependent constraints (those on moving frames too); fixed joints do none. Moving frames
+(model.MovingFrame) also work through the force elements on their markers: −(F·v + T·ω) of
+the loads the elements put on them, counted with the constraints'. So the balance
 
     B = T + V_g + V_e + U − (W_ext − W_diss),   W = ∫ P dt from the first point,
 
@@ -286,10 +288,22 @@ class EnergyBalance:
         out[p:p + n] = el[:, 1]
         out[p + n:p + 2 * n] = el[:, 2]
         out[p + 2 * n:p + 2 * n + nd] = rate[self._drv_rows]
-        out[p + 2 * n + nd] = rate[self._other_rows].sum()
+        out[p + 2 * n + nd] = rate[self._other_rows].sum() + self._frame_power()
         out[p + 2 * n + nd + 1:] = [modal[s.flex_qoff[f]:s.flex_qoff[f + 1]].sum()
                                     for f in range(self.n_flex)]
         return out
+
+    def _frame_power(self):
+        """The power [W] the moving frames put into the force elements on their markers:
+        −(F·v + T·ω) of the loads the elements apply to each frame (kept in its force row,
+        system.py; torque in the frame's axes, about its origin)."""
+        s = self.system
+        o = s.n_bodies + s.fm_marker.size
+        P = 0.0
+        for k, fk in enumerate(s._frames):
+            F, T_F = s._f[o + k, :3], s._f[o + k, 3:]
+            P -= F @ fk[12:15] + (fk[3:12].reshape(3, 3) @ T_F) @ fk[15:18]
+        return P
 
     def finish(self, block, quadrature=None):
         """Fill the works and the balance of a block of rows (n × recorder width) in place,

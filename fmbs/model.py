@@ -20,6 +20,7 @@ import numpy as np
 from . import timefn, warmup
 from .checks import flag, real, real_array, time_value
 from .joints.library import JOINT_COORDINATES, JOINT_ROWS
+from .joints.primitives import FRAME_COORDINATES
 from .rotations import rotation_matrix
 from .system import build_system
 
@@ -92,6 +93,10 @@ class Body:
 
     @property
     def is_ground(self):
+        return False
+
+    @property
+    def is_frame(self):
         return False
 
     def add_marker(self, name, position=(0.0, 0.0, 0.0), orientation=None, *, z_axis=None,
@@ -183,6 +188,41 @@ class Ground(Body):
         return "Ground()"
 
 
+class MovingFrame(Body):
+    """A reference frame in prescribed motion, with no unknowns: its origin at (x, y, z)(t)
+    [m] in world axes and its axes R_WF = Rz(angle_z) Ry(angle_y) Rx(angle_x) [rad] (yaw,
+    pitch, roll: Cardan angles, Haug 1989 §6.1), each a time function (``functions``,
+    coordinate → TimeFunction or None for 0). Its markers move with it; joints and force
+    elements on them act on it as on the ground, with the frame's velocity and acceleration
+    in their Φ_t and γ (joints/primitives.py). ``position``, ``orientation``, ``velocity``
+    and ``angular_velocity`` are its state at t = 0 (world axes), to place bodies on it."""
+
+    def __init__(self, model, name, functions):
+        c = {k: (0.0, 0.0, 0.0) if f is None else f(0.0) for k, f in functions.items()}
+        psi, th, ph = c["angle_z"][0], c["angle_y"][0], c["angle_x"][0]
+        Rz = np.array([[np.cos(psi), -np.sin(psi), 0.0], [np.sin(psi), np.cos(psi), 0.0],
+                       [0.0, 0.0, 1.0]])
+        Ry = np.array([[np.cos(th), 0.0, np.sin(th)], [0.0, 1.0, 0.0],
+                       [-np.sin(th), 0.0, np.cos(th)]])
+        u_y, u_x = Rz[:, 1], (Rz @ Ry)[:, 0]
+        w = c["angle_z"][1] * np.array([0.0, 0.0, 1.0]) + c["angle_y"][1] * u_y + \
+            c["angle_x"][1] * u_x
+        R = Rz @ Ry @ np.array([[1.0, 0.0, 0.0], [0.0, np.cos(ph), -np.sin(ph)],
+                                [0.0, np.sin(ph), np.cos(ph)]])
+        # the pose and velocity at t = 0, as a body's initial ones (for placing bodies on it)
+        super().__init__(name, np.inf, np.zeros((3, 3)), np.zeros(3),
+                         np.array([c[k][0] for k in ("x", "y", "z")]), R,
+                         np.array([c[k][1] for k in ("x", "y", "z")]), w, model=model)
+        self.functions = functions
+
+    @property
+    def is_frame(self):
+        return True
+
+    def __repr__(self):
+        return f"MovingFrame('{self.name}')"
+
+
 @dataclass(eq=False)
 class Joint:
     name: str
@@ -244,6 +284,7 @@ class Model:
         self.gravity = _vector(gravity, f"model '{self.name}'", "gravity")
         self.ground = Ground(self)
         self.bodies = {}
+        self.frames = {}  # moving reference frames (MovingFrame)
         self.joints = {}
         self.drivers = {}
         # switched joint friction: element name -> (joint name, adds a stick constraint row)
@@ -262,7 +303,7 @@ class Model:
         if not isinstance(name, str) or not name or "." in name or "/" in name:
             raise ValueError(f"body name must be a non-empty string without '.' or '/', "
                              f"got {name!r}.")
-        if name in self.bodies or name == "ground":
+        if name in self.bodies or name in self.frames or name == "ground":
             raise ValueError(f"duplicate body name '{name}'.")
         label = f"body '{name}'"
         mass = real(label, "mass", mass)
@@ -322,9 +363,39 @@ class Model:
         self.bodies[name] = b
         return b
 
+    def add_frame(self, name, *, x=None, y=None, z=None, angle_z=None, angle_y=None,
+                  angle_x=None):
+        """Add a reference frame in prescribed motion (see ``MovingFrame``): its origin
+        (``x``, ``y``, ``z``) [m] in world axes and its axes Rz(``angle_z``) Ry(``angle_y``)
+        Rx(``angle_x``) [rad], each a time function (fmbs.timefn) or a number; None is 0.
+        It adds no unknowns (unlike a body on drivers): markers on it are moving ground
+        markers, e.g. a track frame running along a curved track (wheelrail/track_frame.py).
+        Model inputs cannot drive it (a linearization would miss the frame's motion)."""
+        if not isinstance(name, str) or not name or "." in name or "/" in name:
+            raise ValueError(f"frame name must be a non-empty string without '.' or '/', "
+                             f"got {name!r}.")
+        if name in self.bodies or name in self.frames or name == "ground":
+            raise ValueError(f"duplicate body name '{name}' (frames and bodies share one "
+                             f"name space).")
+        label = f"frame '{name}'"
+        functions = {}
+        given = dict(x=x, y=y, z=z, angle_z=angle_z, angle_y=angle_y, angle_x=angle_x)
+        for key in FRAME_COORDINATES:
+            f = given[key]
+            if isinstance(f, timefn.Input):
+                raise TypeError(f"{label}: `{key}` is the model input '{f.name}'; a frame "
+                                f"takes time functions only (drive a body with "
+                                f"add_motion to follow an input).")
+            functions[key] = None if f is None else time_value(label, key, f)
+        fr = MovingFrame(self, name, functions)
+        self.frames[name] = fr
+        return fr
+
     def body(self, name):
         if name == "ground":
             return self.ground
+        if name in self.frames:
+            return self.frames[name]
         try:
             return self.bodies[name]
         except KeyError:

@@ -173,10 +173,10 @@ class Switches:
         return full[self.layout]
 
     # ------------------------------------------------------------ kinematics
-    def _frame(self, it, q, v):
+    def _frame(self, it, t, q, v):
         """x, ẋ of the element's marker j relative to marker i (forces/bushing.py)."""
         s = self.system
-        s._kinematics(q, v)
+        s._kinematics(q, v, t)
         x = np.empty(6)
         xd = np.empty(6)
         relative_frame_coordinates(it["mi"], it["mj"], s._mP, s._mA, s._mV, s._mW, x, xd)
@@ -185,7 +185,7 @@ class Switches:
     def _relative(self, it, t, q, v):
         """(coordinate, rate) of the joint: the sliding distance along z_i [m] or the rotation
         about z_i [rad], with its rate."""
-        x, xd = self._frame(it, q, v)
+        x, xd = self._frame(it, t, q, v)
         if it["revolute"]:
             A = self.system._mA
             xi, yi, xj = A[it["mi"], :, 0], A[it["mi"], :, 1], A[it["mj"], :, 0]
@@ -222,11 +222,11 @@ class Switches:
         return h
 
     def _microslip(self, it, t, q, v):
-        return microslip(self._frame(it, q, v)[0], it["params"])
+        return microslip(self._frame(it, t, q, v)[0], it["params"])
 
     def _anchor(self, it, t, q, v, delta):
         """Move the microslip anchor so that Δ = delta now."""
-        x, _ = self._frame(it, q, v)
+        x, _ = self._frame(it, t, q, v)
         p = it["params"]
         p[ANCHOR] = x[5] - delta / p[6] if it["revolute"] else x[2] - delta
 
@@ -363,7 +363,7 @@ class Switches:
     def _gap(self, it, t, q, v):
         """Φ of a contact row at (t, q, v) (evaluated with all rows, in the DAE or not)."""
         s = self.system
-        s._kinematics(q, v)
+        s._kinematics(q, v, t)
         s._constraints_full(t, self.state)
         return float(s._phi[it["row"]])
 

@@ -52,10 +52,14 @@ from .joints.library import DRIVER_KINDS, JOINT_ROWS
 from .joints.primitives import (
     ANGLE,
     DOT2,
+    FRAME_COORDINATES,
+    FRAME_STATE,
     KIND_NAMES,
     USER,
     dense_rows,
     evaluate_rows,
+    frame_force_frames,
+    frame_states,
     marker_states,
 )
 from .joints.user import c_callback
@@ -132,7 +136,9 @@ class System:
         self.J_inv = np.linalg.inv(self.J) if nb else self.J.copy()
         self.com = np.array([b.com for b in bodies], dtype=float).reshape(nb, 3)
         self.gravity = model.gravity.copy()
-        (self.marker_body, self.marker_s, self.marker_R) = markers_info
+        (self.marker_body, self.marker_frame, self.marker_s, self.marker_R,
+         self.frame_fn) = markers_info
+        self.frame_names = []  # moving frames (model.MovingFrame), in frame_fn's order
         (self.row_kind, self.row_mi, self.row_mj, self.row_ai, self.row_bj,
          self.row_drv) = rows
         self.row_labels_full = row_labels  # (element name, equation name) per full row
@@ -165,6 +171,7 @@ class System:
         self._mS = np.zeros((nm, 3))
         self._mV = np.zeros((nm, 3))
         self._mW = np.zeros((nm, 3))
+        self._frames = np.zeros((self.frame_fn.shape[0], FRAME_STATE))
         self._ch = [np.zeros((fam.n, fam.n_channels)) for fam in families]
         self.q0 = None
         self.v0 = None
@@ -213,13 +220,16 @@ class System:
         self.marker_body_force = self.marker_body.copy()
         self.marker_body_force[self.fm_marker] = nb + np.arange(len(fm))
         nfm = len(fm)
+        n_fr = self.frame_fn.shape[0]
+        on_frame = self.marker_frame >= 0  # their loads: kept after the flexible markers'
+        self.marker_body_force[on_frame] = nb + nfm + self.marker_frame[on_frame]
         self._ms = self.marker_s.copy()
         self._mRe = self.marker_R.copy()
         self._Jl = np.zeros((nfm, 3, 3))
         self._rates = np.zeros((nfm, 9))
-        self._r_f = np.zeros((nb + nfm, 3))
-        self._R_f = np.zeros((nb + nfm, 3, 3))
-        self._f = np.zeros((nb + nfm, 6))
+        self._r_f = np.zeros((nb + nfm + n_fr, 3))
+        self._R_f = np.zeros((nb + nfm + n_fr, 3, 3))
+        self._f = np.zeros((nb + nfm + n_fr, 6))
         self._fq = np.zeros(self.n_flex)
         # G per row: two 6-column body blocks, their bodies, the modal columns (primitives.py)
         self._G_blk = np.zeros((self.n_rows_full, 2, 6))
@@ -295,22 +305,33 @@ class System:
         return {"q": q, "v": v, "lam": lam}
 
     # ---------------------------------------------------------------- kernels
-    def _kinematics(self, q, v):
+    def _kinematics(self, q, v, t=None):
+        """Body and marker states at (q, v) into the scratch arrays; a system with moving
+        frames needs the time ``t`` [s] (their time functions: the system's own, an input or
+        a switch's value in a state's coefficients does not move a frame)."""
         self._qv = (q, v)
         body_kinematics(q, v, self.w_mask, self._r, self._R, self._vel, self._w, self._wc)
+        if self.frame_fn.shape[0]:
+            if t is None:
+                raise RuntimeError(f"system '{self.name}' has moving frames "
+                                   f"{self.frame_names}: its kinematics need the time t.")
+            self.time_functions.evaluate(float(t), self._fvals)
+            frame_states(self.frame_fn, self._fvals, self._frames)
         nfm = self.fm_marker.size
         if nfm:
             flexk.marker_poses(q, self.nq_rigid, self.fm_marker, self.fm_body, self.flex_qoff,
                                self.fm_Phit, self.fm_Phir, self.marker_s, self.marker_R,
                                self._ms, self._mRe, self._Jl, self._rates)
-        marker_states(self.marker_body, self._ms, self._mRe, self._r, self._R,
-                      self._vel, self._wc, self._mP, self._mA, self._mS, self._mV, self._mW)
+        marker_states(self.marker_body, self.marker_frame, self._ms, self._mRe, self._r,
+                      self._R, self._vel, self._wc, self._frames, self._mP, self._mA, self._mS,
+                      self._mV, self._mW)
         if nfm:
             flexk.marker_rates(v, self.nv_rigid, self.fm_marker, self.fm_body, self.flex_qoff,
                                self.flex_body, self.fm_Phit, self.fm_Phir, self._Jl, self._R,
                                self._mV, self._mW, self._rates)
         flexk.pseudo_bodies(self.n_bodies, self.fm_marker, self.fm_body, self.flex_body,
                             self._r, self._R, self._mP, self._r_f, self._R_f)
+        frame_force_frames(self.n_bodies + nfm, self._frames, self._r_f, self._R_f)
 
     def _state(self, state):
         return self.state() if state is None else state
@@ -323,9 +344,10 @@ class System:
         state = self._state(state)
         self._time_functions(t, state)
         args = (self.row_kind, self.row_mi, self.row_mj, self.row_ai, self.row_bj,
-                self.row_drv, self.marker_body, self._mP, self._mA, self._mS, self._mV,
-                self._mW, self._R, self.w_mask, self._fvals, self._phi, self._G_blk,
-                self._G_body, self._G_mod, self._phit, self._gamma, float(t),
+                self.row_drv, self.marker_body, self.marker_frame, self._frames, self._mP,
+                self._mA, self._mS, self._mV, self._mW, self._R, self.w_mask, self._fvals,
+                self._phi, self._G_blk, self._G_body, self._G_mod, self._phit, self._gamma,
+                float(t),
                 self.constraint_addr, self.row_fun, state.constraint_params)
         evaluate_rows(*args)
         if self.fm_marker.size:
@@ -339,7 +361,7 @@ class System:
         """Φ, G (dense, rows × nv, expanded from the per-row blocks), Φ_t, γ of the rows of
         ``state`` (default: the independent rows) at (t, q, v); see joints/primitives.py."""
         state = self._state(state)
-        self._kinematics(q, v)
+        self._kinematics(q, v, t)
         self._constraints_full(t, state)
         k = np.ascontiguousarray(state.rows, dtype=np.int64)
         G = dense_rows(self._G_blk, self._G_body, self._G_mod, k, self.nv)
@@ -386,7 +408,7 @@ class System:
         """f(t, q, v, λ): applied, gravity and gyroscopic forces (nv,), per body (F_W, τ_B);
         λ of the rows of ``state`` (default: the independent rows)."""
         state = self._state(state)
-        self._kinematics(q, v)
+        self._kinematics(q, v, t)
         lam_full = (np.zeros(self.n_rows_full) if lam is None else
                     self._lam_full(lam, state.rows))
         return self._forces_kinematics_done(t, lam_full, state)
@@ -470,7 +492,7 @@ class System:
         if self.n_flex:
             M = self.mass_matrix(q)
             T = 0.5 * v @ M @ v
-        self._kinematics(q, v)
+        body_kinematics(q, v, self.w_mask, self._r, self._R, self._vel, self._w, self._wc)
         if not self.n_flex:
             T = 0.0
             for b in range(self.n_bodies):
@@ -584,14 +606,17 @@ def build_system(model, *, assemble=True, keep=(), tol=1e-10, move_tol=1e-6):
 
     # markers: index every marker referenced by a joint, driver or force element
     marker_index = {}
-    m_body, m_s, m_R, m_obj = [], [], [], []
+    m_body, m_frame, m_s, m_R, m_obj = [], [], [], [], []
+    frames = list(model.frames.values())
+    frame_index = {f.name: k for k, f in enumerate(frames)}
 
     def marker_id(m):
         key = id(m)
         if key not in marker_index:
             marker_index[key] = len(m_body)
             m_obj.append(m)
-            if m.body.is_ground:
+            m_frame.append(frame_index[m.body.name] if m.body.is_frame else -1)
+            if m.body.is_ground or m.body.is_frame:  # a frame's: in its axes, at its origin
                 m_body.append(-1)
                 m_s.append(m.position.copy())
                 m_R.append(m.orientation.copy())
@@ -639,6 +664,13 @@ def build_system(model, *, assemble=True, keep=(), tol=1e-10, move_tol=1e-6):
         bj.append(0)
         drv.append(register(d.function))
         labels.append((d.name, d.kind))
+
+    # moving frames: the rows of their coordinates' time functions (−1: zero)
+    frame_fn = np.full((len(frames), 6), -1, dtype=np.int64)
+    for k, fr in enumerate(frames):
+        for c, name in enumerate(FRAME_COORDINATES):
+            if fr.functions[name] is not None:
+                frame_fn[k, c] = register(fr.functions[name])
 
     # user constraints (joints/user.py): one USER row each; unilateral ones are switched
     ufuns, row_fun, uparams, unilateral_rows = [], {}, {}, {}
@@ -693,11 +725,13 @@ def build_system(model, *, assemble=True, keep=(), tol=1e-10, move_tol=1e-6):
     rows = (np.array(kind, dtype=np.int64), np.array(mi, dtype=np.int64),
             np.array(mj, dtype=np.int64), np.array(ai, dtype=np.int64),
             np.array(bj, dtype=np.int64), np.array(drv, dtype=np.int64))
-    markers = (np.array(m_body, dtype=np.int64), np.array(m_s, dtype=float).reshape(-1, 3),
-               np.array(m_R, dtype=float).reshape(-1, 3, 3))
+    markers = (np.array(m_body, dtype=np.int64), np.array(m_frame, dtype=np.int64),
+               np.array(m_s, dtype=float).reshape(-1, 3),
+               np.array(m_R, dtype=float).reshape(-1, 3, 3), frame_fn)
     table = timefn.TimeFunctionTable.pack(functions)
     system = System(model, bodies, markers, rows, labels, table, families, joint_row_ranges)
     system.row_kind_names = [KIND_NAMES[k] for k in kind]
+    system.frame_names = [f.name for f in frames]
     system.input_names = list(model.inputs)
     system.input_slots = np.array([input_slot[n] for n in model.inputs], dtype=np.int64)
     system.stick_rows = stick_rows

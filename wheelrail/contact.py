@@ -790,7 +790,7 @@ def table_limit_event(system, element, margin=0.0):
     only = int(p[12])
 
     def distance(t, q, v, lam):
-        system._kinematics(q, v)
+        system._kinematics(q, v, t)
         relative_frame_coordinates(mi, mj, system._mP, system._mA, system._mV, system._mW, x, xd)
         _, _, s_track = wheelset_velocities(p, t, x, xd)
         _rail_offsets(p, s_track, rail)

@@ -129,7 +129,7 @@ def validity_event(system, element, limit=OFFSET_LIMIT):
     reach = min(-roll_offset_range(p, o)[0], roll_offset_range(p, o)[1]) if o > 0 else 0.0
 
     def margin(t, q, v, lam):
-        system._kinematics(q, v)
+        system._kinematics(q, v, t)
         relative_frame_coordinates(mi, mj, system._mP, system._mA, system._mV, system._mW, x, xd)
         if o > 0:
             return reach - float(np.nanmax(np.abs(roll_offsets(p, t, x))))
@@ -159,7 +159,7 @@ def run_offsets(system, results, elements=None):
         worst = (0.0, float(results.t[0]), None)
         roll = 0.0
         for i, t in enumerate(results.t):
-            system._kinematics(results.q[i], results.v[i])
+            system._kinematics(results.q[i], results.v[i], t)
             relative_frame_coordinates(mi, mj, system._mP, system._mA, system._mV, system._mW,
                                        x, xd)
             d = np.abs(tangential_offsets(p, t, x, xd))

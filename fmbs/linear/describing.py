@@ -367,7 +367,7 @@ def law_point(system, t, q, v, lam=None):
     if lam is None:
         lam = s.accelerations(t, q, v)[1]
     lam_full = s._lam_full(lam)
-    s._kinematics(q, v)
+    s._kinematics(q, v, t)
     s._evaluate(t, q, v, lam_full)
     st = s.marker_states(t, lam_full)._replace(fvals=s._fvals.copy())
     coords = []

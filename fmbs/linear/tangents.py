@@ -89,14 +89,16 @@ class ElementJacobians:
         fams = self.fams = _Families(s, st)
         nv = s.nv
         W_bar = [W for _, _, W, _, _ in fams.parts]
-        # ∂ẋ/∂v, exact: ẋ is linear in v
+        # ∂ẋ/∂v, exact: ẋ is affine in v (the motion of moving frames at v = 0)
         Xd_v = [np.zeros((fam.n, fam.law_shape[1], nv)) for fam, *_ in fams.parts]
+        s._kinematics(q, np.zeros(nv), t)
+        at_rest = fams.rates()
         for k in range(nv):
             e_k = np.zeros(nv)
             e_k[k] = 1.0
-            s._kinematics(q, e_k)
-            for out, Xd in zip(Xd_v, fams.rates()):
-                out[:, :, k] = Xd
+            s._kinematics(q, e_k, t)
+            for out, Xd, Xd0 in zip(Xd_v, fams.rates(), at_rest):
+                out[:, :, k] = Xd - Xd0
         # ∂ẋ/∂q at fixed v and the geometric term, central differences of the kinematics
         Xd_q = [np.zeros_like(a) for a in Xd_v]
         K = np.zeros((nv, nv))
@@ -104,14 +106,14 @@ class ElementJacobians:
             plus, minus = (_increment(s, q, k, sign * KINEMATIC_STEP) for sign in (1.0, -1.0))
             if plus is None:
                 continue
-            s._kinematics(plus, v)
+            s._kinematics(plus, v, t)
             rates_p, Q_p = fams.rates(), fams.forces(W_bar)
-            s._kinematics(minus, v)
+            s._kinematics(minus, v, t)
             rates_m, Q_m = fams.rates(), fams.forces(W_bar)
             for out, a, b in zip(Xd_q, rates_p, rates_m):
                 out[:, :, k] = (a - b) / (2.0 * KINEMATIC_STEP)
             K[:, k] = -(Q_p - Q_m) / (2.0 * KINEMATIC_STEP)
-        s._kinematics(q, v)
+        s._kinematics(q, v, t)
         self.K_geometric = K
         self.Xd_v, self.Xd_q = Xd_v, Xd_q
         self.X_q = [_position_map(fam, X, a) for (fam, X, *_), a in zip(fams.parts, Xd_v)]

@@ -125,7 +125,7 @@ def test_run_offsets_finds_the_contacts_and_their_largest_offset():
     _, _, p, mi, mj = contact._element(s, "contact")
     x, xd, best = np.zeros(6), np.zeros(9), 0.0
     for i, t in enumerate(res.t):
-        s._kinematics(res.q[i], res.v[i])
+        s._kinematics(res.q[i], res.v[i], t)
         relative_frame_coordinates(mi, mj, s._mP, s._mA, s._mV, s._mW, x, xd)
         best = max(best, np.abs(tangential_offsets(p, t, x, xd)).max())
     assert found["contact"]["max_m"] == best and 0 < best < OFFSET_LIMIT
