@@ -168,16 +168,16 @@ FIG19_AS_PRINTED = dict(arm_d=(1e6, 1e6, 1e6, 1e5, 10.0, 1e5), elastomer_d=(6e4,
                         longitudinal_damping=500.0)
 #: Velocity tolerances (fmbs.simulate's atol_v, m/s and rad/s): 1e-5 for the vehicle; 1e-3 for
 #: the sleepers, whose modes of about 550 Hz on the Hertz contacts (ζ ≈ 0.5) set the step with
-#: 1e-5 while their nm vibrations are no output, and for the track frames, whose motion the
-#: drivers prescribe. Measured over 1 s at 300 km/h (scenario 3) against runs at rtol 1e-7,
-#: atol 1e-9 (errors as RMS of σ / largest of the range, the worst channel): bearings 2257
-#: steps instead of 5794 with 1e-5 for all, primary-spring forces 1.0 / 1.0 % (1e-5 for all:
+#: 1e-5 while their nm vibrations are no output. Measured over 1 s at 300 km/h (scenario 3)
+#: against runs at rtol 1e-7, atol 1e-9 (errors as RMS of σ / largest of the range, the worst
+#: channel; with the track frames still driven bodies, then at 1e-3 too): bearings 2257 steps
+#: instead of 5794 with 1e-5 for all, primary-spring forces 1.0 / 1.0 % (1e-5 for all:
 #: 0.8 / 1.3 %), wheel loads 5.2 % RMS (4.1 %); elastomers 4372 instead of 5975, trailing-arm
 #: bushing forces 0.4 / 0.9 % (0.2 / 0.3 %). The trailing arms' pitch velocities then set the
 #: step; 1e-4 rad/s for them halves it again but turned the half-sine run at 392 km/h from
 #: σ = −0.29 to +1.28 1/s (validation/ice1_stability.py), so they keep 1e-5. One atol for q
 #: and v: 2.2 times the steps again (docs/ice1_coach.md, "Speed").
-ATOL_V = {"*": 1e-5, "*sleeper_*": 1e-3, "*track_*": 1e-3}
+ATOL_V = {"*": 1e-5, "*sleeper_*": 1e-3}
 SIMULATION = dict(t_end=4.0, formulation="ggl", rtol=1e-5, atol=1e-7, atol_v=ATOL_V, dt_out=0.01,
                   keep_jacobian=True,
                   plot=["force/contact_11/lateral_displacement",

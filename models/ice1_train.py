@@ -50,7 +50,7 @@ IRREGULARITY_LEAD = 5.0
 #: the methods of fmbs.Model whose first argument names a new body, element or input
 _ADDERS = ("add_body", "add_flexible_body", "add_revolute", "add_planar", "add_bushing",
            "add_bump_stop", "add_bilinear_damper", "add_motion", "add_user_force",
-           "add_user_constraint", "add_input", "add_spherical", "add_fixed")
+           "add_user_constraint", "add_input", "add_spherical", "add_fixed", "add_frame")
 
 
 class _PrefixedGround:

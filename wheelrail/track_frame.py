@@ -1,4 +1,4 @@
-"""A track frame: driven bodies that follow a `Track` centre line at constant speed.
+"""A track frame: a moving reference frame that follows a `Track` centre line at constant speed.
 
 The wheelset contact element (wheelrail/contact.py) acts between a track marker i and the
 wheelset centre. On straight track marker i can sit on the ground; on curved and canted track it
@@ -6,16 +6,10 @@ sits on the *track frame* built here, which runs along the centre line at speed 
 element's contact table (a function of the lateral displacement relative to the track) stays
 valid through curves, transitions and cant.
 
-Two driven bodies (their masses do not matter: every coordinate is prescribed):
-
-- ``<name>_yaw`` on a planar joint to the ground (its z axis stays vertical, its origin in the
-  plane of the centre line) with ``Model.add_motion`` drivers x(t), y(t) = p_WT(s0 + V t) and
-  angle_z(t) = psi(s0 + V t), each a cubic spline (``fmbs.timefn.tabulated``) sampled every
-  ``ds`` of track;
-- ``<name>`` (returned) on a revolute joint about the x axis of the yaw body, its angle driven
-  by the cant angle phi(s0 + V t) (``Model.add_motion`` has no roll driver; a second driven body
-  on a revolute joint gives the rotation R_WT = Rz(psi) Rx(phi) of wheelrail/track.py exactly,
-  about the centre line as the track rotates).
+The frame is an ``fmbs`` moving frame (``Model.add_frame``: no unknowns): its origin x(t), y(t),
+z(t) = p_WT(s0 + V t) and its axes Rz(psi) Rx(phi) = R_WT of wheelrail/track.py, the heading
+psi(s0 + V t) and the cant angle phi(s0 + V t) each a cubic spline (``fmbs.timefn.tabulated``)
+sampled every ``ds`` of track, so it turns about the centre line as the track does.
 
 Its marker ``contact`` at ``height`` (the nominal rolling radius) above the centre line along the
 canted normal is marker i of the contact element, with the axes of the track frame T (x tangent,
@@ -38,9 +32,6 @@ clothoid's position then errs by < 1e-7 m, of its heading by < 1e-6 rad (kappa' 
 KINK_REFINEMENT = 32
 """Knot refinement near section ends (``_sample_times``): the 1 m rounding of a cant-ramp kink
 (phi' 0 → 7e-4 rad/m) then errs by < 5e-7 rad instead of 1.4e-5 rad."""
-FRAME_MASS = 1.0
-"""Mass [kg] (and inertia [kg m²] about each axis) of each driven body: all of their coordinates
-are prescribed, so it only scales the driver reactions' share of inertia."""
 
 
 @dataclass(frozen=True)
@@ -103,13 +94,13 @@ def _sample_times(track, V, s0, t_end, ds):
 def add_track_frame(model, track, V, *, t_end, height, s0=0.0, name="track_frame",
                     ds=TRACK_SAMPLING):
     """Add a track frame running along ``track`` from ``s0`` [m] at speed ``V`` [m/s] for
-    ``t_end`` [s] to ``model``. The drivers hold the end pose after ``t_end``, a velocity jump
+    ``t_end`` [s] to ``model``. Its splines hold the end pose after ``t_end``, a velocity jump
     the integrator cannot pass: give ``t_end`` a margin beyond the simulated time.
 
-    Returns ``(body, motion)``: the canted frame body (its origin on the centre line, axes
-    R_WT) with the marker ``contact`` at ``height`` [m] above the centre line (marker i of the
+    Returns ``(frame, motion)``: the moving frame (its origin on the centre line, axes R_WT)
+    with the marker ``contact`` at ``height`` [m] above the centre line (marker i of the
     contact element; put the suspension there too), and the ``FrameMotion`` to pass to
-    ``contact.pack(..., track_frame=motion)``. The drivers sample the track every ``ds`` [m]
+    ``contact.pack(..., track_frame=motion)``. The splines sample the track every ``ds`` [m]
     (at least 8 samples in time), ``KINK_REFINEMENT`` times finer near section ends.
     """
     _track_range(track, V, s0, t_end)
@@ -121,27 +112,8 @@ def add_track_frame(model, track, V, *, t_end, height, s0=0.0, name="track_frame
     s = np.clip(s0 + V * t, 0.0, track.length)
     tp = track(s)
     p, psi, phi = tp.p_WT, np.unwrap(tp.psi), tp.phi
-    # initial state: pose and velocity of a frame on the track at s0
-    k0 = track.frame_kinematics(np.array([s0]), V)
-    R0 = tp.R_WT[0]
-    w_T0 = k0["w_WT_T"][0]
-    c, sn = np.cos(psi[0]), np.sin(psi[0])
-    Rz0 = np.array([[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]])
-    z0 = float(p[0, 2])
-    yaw = model.add_body(f"{name}_yaw", mass=FRAME_MASS, inertia=(FRAME_MASS,) * 3,
-                         position=p[0], orientation=Rz0, velocity=k0["v_WT_W"][0],
-                         angular_velocity=(0.0, 0.0, V * tp.kappa[0]))
-    body = model.add_body(name, mass=FRAME_MASS, inertia=(FRAME_MASS,) * 3, position=p[0],
-                          orientation=R0, velocity=k0["v_WT_W"][0],
-                          angular_velocity=R0 @ w_T0)
-    g = model.ground.add_marker(f"{name}_plane", position=(0.0, 0.0, z0))
-    model.add_planar(f"{name}_plane", g, yaw.add_marker("plane"))
-    model.add_motion(f"{name}_run", g, yaw.marker("plane"), x=timefn.tabulated(t, p[:, 0]),
-                     y=timefn.tabulated(t, p[:, 1]), angle_z=timefn.tabulated(t, psi))
-    # revolute about the yaw body's x axis (= the tangent): both markers have z along x
-    model.add_revolute(f"{name}_cant", yaw.add_marker("cant", z_axis=(1.0, 0.0, 0.0)),
-                       body.add_marker("cant", z_axis=(1.0, 0.0, 0.0)))
-    model.add_joint_driver(f"{name}_cant_angle", f"{name}_cant", "angle",
-                           timefn.tabulated(t, phi))
-    body.add_marker("contact", position=(0.0, 0.0, float(height)))
-    return body, frame_motion(track, V, s0=s0, t_end=t_end, height=height, ds=ds)
+    frame = model.add_frame(name, x=timefn.tabulated(t, p[:, 0]),
+                            y=timefn.tabulated(t, p[:, 1]), z=timefn.tabulated(t, p[:, 2]),
+                            angle_z=timefn.tabulated(t, psi), angle_x=timefn.tabulated(t, phi))
+    frame.add_marker("contact", position=(0.0, 0.0, float(height)))
+    return frame, frame_motion(track, V, s0=s0, t_end=t_end, height=height, ds=ds)

@@ -31,12 +31,14 @@ def start_channels(system):
 
 
 def test_ten_cars_make_up(table):
-    """10 cars × (carbody, 2 bolsters, 2 frames, 4 wheelsets, 4 sleepers) = 130 vehicle bodies
-    (and 4 × 2 track-frame bodies per car), names prefixed c01_ … c10_ and unique, 9 couplers."""
+    """10 cars × (carbody, 2 bolsters, 2 frames, 4 wheelsets, 4 sleepers) = 130 bodies (and 4
+    moving track frames per car, no bodies), names prefixed c01_ … c10_ and unique, 9
+    couplers."""
     m = train.build_model(10, t_end=T_END, table=table)
     names = list(m.bodies)
     vehicle = [b for b in names if "_track_" not in b]
-    assert len(vehicle) == 130 and len(names) == 130 + 80
+    assert len(vehicle) == 130 and len(names) == 130
+    assert len(m.frames) == 40 and all(f.startswith("c") and "_track_" in f for f in m.frames)
     assert len(set(names)) == len(names)
     for k in range(1, 11):
         mine = [b for b in vehicle if b.startswith(train.car_prefix(k))]

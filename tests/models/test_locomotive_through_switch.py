@@ -34,8 +34,8 @@ def test_track_side(model, tables):
     lay = switch.layout()
     s0, _ = lts.start_coordinates(0.0)
     for k in range(1, 5):
-        x = [model.bodies[f"{b}_{k}"].position[0] for b in ("wheelset", "track_frame",
-                                                             "sleeper")]
+        x = [model.bodies[f"{b}_{k}"].position[0] for b in ("wheelset", "sleeper")]
+        x.append(model.frames[f"track_frame_{k}"].functions["x"](0.0)[0])
         np.testing.assert_allclose(x, s0[k - 1], rtol=0, atol=1e-12)
         p = np.asarray(model.forces[f"contact_{k}"].params["params"])
         assert int(p[18]) == len(tables)

@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 import fmbs
-from fmbs.rotations import rotation_matrix
 from tests.wheelrail.test_contact_element import (
     E0,
     R0,
@@ -191,12 +190,10 @@ def test_pure_rolling_offset_in_a_curve():
 def test_clothoid_into_canted_curve():
     """Straight, 100 m clothoid (curvature and cant ramps) and a 1000 m curve with 100 mm
     cant at 30 m/s: no NaN; at every accepted step the track frame's origin stays within
-    1e-6 m of the Track's centre line (measured 5e-10 m: the drivers' cubic splines every 0.25 m
-    of track, the constraints solved at the steps; the dense output between steps errs by up to
-    rtol·|q| = 1e-4 m at 100 m from the origin, so it is not used here) and its axes within
-    1e-6 of R_WT (measured ~5e-7 at the cant-ramp kinks, which the C² splines round off over
-    ~0.1 m); in the curve the wheelset settles near its steady offset (as in the steady-curving
-    test)."""
+    1e-6 m of the Track's centre line (the frame's cubic splines every 0.25 m of track) and its
+    axes within 1e-6 of R_WT (measured ~5e-7 at the cant-ramp kinks, which the C² splines
+    round off over ~0.1 m); in the curve the wheelset settles near its steady offset (as in
+    the steady-curving test)."""
     V = 30.0
     track = Track([Straight(30.0), Transition(100.0, radius_end=1000.0, cant_end=0.1),
                    Curve(300.0, 1000.0, cant=0.1)])
@@ -206,12 +203,14 @@ def test_clothoid_into_canted_curve():
     res = fmbs.simulate(s, t_end, rtol=1e-6, atol=1e-8)
     assert np.all(np.isfinite(res.q)) and np.all(np.isfinite(res.v))
     tp = track(V * res.t)
-    for name in ("track_frame", "track_frame_yaw"):
-        b = s.body_names.index(name)
-        np.testing.assert_allclose(res.q[:, 7 * b:7 * b + 3], tp.p_WT, rtol=0, atol=1e-6)
-    b = s.body_names.index("track_frame")
-    R = np.array([rotation_matrix(q) for q in res.q[:, 7 * b + 3:7 * b + 7]])
-    assert np.abs(R - tp.R_WT).max() < 1e-6
+    assert s.frame_names == ["track_frame"]
+    origin, R = [], []
+    for i, t in enumerate(res.t):
+        s._kinematics(res.q[i], res.v[i], t)
+        origin.append(s._frames[0, :3].copy())
+        R.append(s._frames[0, 3:12].reshape(3, 3).copy())
+    np.testing.assert_allclose(np.array(origin), tp.p_WT, rtol=0, atol=1e-6)
+    assert np.abs(np.array(R) - tp.R_WT).max() < 1e-6
     out = recorded(res)
     assert all(np.all(np.isfinite(v)) for v in out.values())
     y = out["lateral_displacement"]
