@@ -66,11 +66,13 @@ LAYOUT = Layout([
                  ("mV", "f8", 2), ("mW", "f8", 2), ("phi", "f8", 1), ("G_blk", "f8", 3),
                  ("G_body", "i8", 2), ("G_mod", "f8", 2), ("phit", "f8", 1),
                  ("gamma", "f8", 1), ("fvals", "f8", 2), ("f", "f8", 2),
-                 ("r0", "f8", 1), ("r1", "f8", 1), ("yy", "f8", 1), ("frames", "f8", 2)]),
+                 ("r0", "f8", 1), ("r1", "f8", 1), ("yy", "f8", 1), ("frames", "f8", 2),
+                 ("r2", "f8", 1)]),
     ("layout", [("offsets", "i8", 1)]),
     ("jacobian", [("colour_ptr", "i8", 1), ("colour_bodies", "i8", 1), ("rows_ptr", "i8", 1),
                   ("rows_idx", "i8", 1), ("M_rigid", "f8", 2), ("inv_m", "f8", 1),
-                  ("project_tol", "f8", 1), ("lambda_forces", "i8", 1), ("M_full", "f8", 2)]),
+                  ("project_tol", "f8", 1), ("lambda_forces", "i8", 1), ("M_full", "f8", 2),
+                  ("user_colour_ptr", "i8", 1), ("user_colour_elems", "i8", 1)]),
     ("flex", [("dims", "i8", 1), ("body", "i8", 1), ("qoff", "i8", 1), ("order", "i8", 1),
               ("inv_ptr", "i8", 1), ("inv", "f8", 1), ("kg_ptr", "i8", 1), ("kg", "f8", 1),
               ("omega2", "f8", 1), ("damping", "f8", 1), ("fm_marker", "i8", 1),
@@ -144,9 +146,12 @@ def build_args(dae):
     inv_m[s.nv_rigid:] = 1.0  # mass-normalised modes
     M_rigid = np.zeros((s.nv, s.nv))
     M_rigid[:s.nv_rigid, :s.nv_rigid] = _rigid_mass(s)
+    per_colour = dae.user_colours
+    user_ptr = np.cumsum([0] + [len(c) for c in per_colour]).astype(I64)
+    user_elems = np.array([e for c in per_colour for e in c], dtype=I64)
     jac = (colour_ptr, colour_bodies, rows_ptr, rows_idx, M_rigid, inv_m,
            np.array([dae.project_tol]), np.array([1 if dae._lambda_forces else 0], dtype=I64),
-           np.zeros((s.nv, s.nv)))
+           np.zeros((s.nv, s.nv)), user_ptr, user_elems)
     return _pack(s, L.n, layout, jac, st)
 
 
@@ -157,7 +162,7 @@ def evaluation_args(system, state, harmonics=None):
     at given values, fmbs/linear)."""
     z = np.zeros(0, dtype=I64)
     jac = (z, z, z, z, np.zeros((0, 0)), np.zeros(0), np.zeros(1), np.zeros(1, dtype=I64),
-           np.zeros((0, 0)))
+           np.zeros((0, 0)), z, z)
     return _pack(system, 0, np.zeros(8, dtype=I64), jac, state, harmonics)
 
 
@@ -174,7 +179,7 @@ def _pack(s, n, layout, jac, st, harmonics=None):
              s.constraint_addr, s.marker_frame, s.frame_fn)
     scratch = (s._r, s._R, s._vel, s._w, s._wc, s._mP, s._mA, s._mS, s._mV, s._mW, s._phi,
                s._G_blk, s._G_body, s._G_mod, s._phit, s._gamma, s._fvals, s._f, np.zeros(n),
-               np.zeros(n), np.zeros(n), s._frames)
+               np.zeros(n), np.zeros(n), s._frames, np.zeros(n))
     flex = (s.flex_dims(), s.flex_body, s.flex_qoff, s.flex_order, s.flex_inv_ptr, s.flex_inv,
             s.flex_kg_ptr, s.flex_kg, s.flex_omega2, s.flex_damping, s.fm_marker, s.fm_body,
             s.fm_Phit, s.fm_Phir, s.marker_flex, s.marker_body_force, s._ms, s._mRe, s._Jl,
@@ -234,7 +239,7 @@ def _evaluate(t, q, v, lam_full, h, flex):
      spin_body, spin_axis, row_fun, uparams, constraint_addr, marker_frame,
      frame_fn) = _group(h, G_MODEL)
     (r, R, vel, w, wc, P, A, S, V, W, phi, G_blk, G_body, G_mod, phit, gamma, fvals, f, _, _,
-     _, FK) = _group(h, G_SCRATCH)
+     _, FK, _) = _group(h, G_SCRATCH)
     (dims, fb_body, fb_qoff, fb_order, fb_inv_ptr, inv_flat, fb_kg_ptr, kg_flat, omega2, tzo,
      fm_marker, fm_body, Phit, Phir, marker_flex, mb_f, ms, mR, Jl, r_f, R_f, fq, rates,
      fgen) = _group(h, G_FLEX)
@@ -394,6 +399,35 @@ def _g_entry(G_blk, G_body, G_mod, row, c3, nv_rigid):
 
 
 @njit(cache=True)
+def all_active(args):
+    """Every user-force element active again (after `colour_base`)."""
+    active = _group(args, G_USER).active
+    for e in range(active.size):
+        active[e] = 1
+
+
+@njit(cache=True)
+def colour_base(c, t, y, yp, args, r0):
+    """The base residual of colour ``c``'s columns: ``r0`` (the residual at y) when every
+    user-force element is on the colour's bodies, else the residual at y with only those
+    active (``forces.user._user_jit``), in the scratch ``r2``. The elements left out do not
+    change in the colour's columns, so each difference from it is the full one."""
+    jac = _group(args, G_JAC)
+    active = _group(args, G_USER).active
+    lo, hi = jac.user_colour_ptr[c], jac.user_colour_ptr[c + 1]
+    if hi - lo == active.size:
+        all_active(args)  # after a colour that had a mask
+        return r0
+    for e in range(active.size):
+        active[e] = 0
+    for k in range(lo, hi):
+        active[jac.user_colour_elems[k]] = 1
+    r2 = _group(args, G_SCRATCH).r2
+    residual_jit(t, y, yp, args, r2)
+    return r2
+
+
+@njit(cache=True)
 def jacobian_jit(t, y, yp, cj, args, Jout):
     """dF/dy + cj dF/dy′ as formulations.MultibodyDAE.jacobian, compiled (``Jout`` is the
     integrator's Fortran-ordered view of its matrix)."""
@@ -410,7 +444,7 @@ def jacobian_jit(t, y, yp, cj, args, Jout):
     r1 = scratch.r1
     yy = scratch.yy
     (colour_ptr, colour_bodies, rows_ptr, rows_idx, M_rigid, inv_m, _, lambda_forces,
-     Mfull) = jac
+     Mfull, _, _) = jac
     ggl, with_acc, o_v, o_a, o_lam, o_mu, o_mue = (layout[0], layout[1], layout[2], layout[3],
                                                     layout[4], layout[5], layout[6])
     dims = flex.dims
@@ -431,6 +465,7 @@ def jacobian_jit(t, y, yp, cj, args, Jout):
     residual_jit(t, y, yp, args, r0)
     eps = np.sqrt(np.finfo(np.float64).eps)
     for c in range(colour_ptr.size - 1):
+        base = colour_base(c, t, y, yp, args, r0)
         for k in range(13):
             for i in range(y.size):
                 yy[i] = y[i]
@@ -445,7 +480,8 @@ def jacobian_jit(t, y, yp, cj, args, Jout):
                 h = yy[col] - y[col]
                 for p in range(rows_ptr[b], rows_ptr[b + 1]):
                     row = rows_idx[p]
-                    Jout[row, col] = (r1[row] - r0[row]) / h
+                    Jout[row, col] = (r1[row] - base[row]) / h
+    all_active(args)
     if nf > 0:  # modal coordinates and velocities: plain differences over all rows
         for col0 in range(2 * nf):
             col = nq_rigid + col0 if col0 < nf else nq + nv_rigid + col0 - nf

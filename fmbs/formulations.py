@@ -255,6 +255,14 @@ class MultibodyDAE:
             else:
                 colours.append([b])
         self.colours = colours
+        # the user-force elements on each colour's bodies: the others are left out of its
+        # columns' residuals, their forces do not change there (compiled.colour_base)
+        u = next((f for f in sys_.families if f.family == "user"), None)
+        self.user_colours = [[] if u is None else
+                             [e for e in range(u.n) if {sys_.marker_body[u.mi[e]],
+                                                        sys_.marker_body[u.mj[e]]} & set(c)]
+                             for c in colours]
+        self._n_user = 0 if u is None else u.n
         self._lambda_forces = any(fam.family == "user" and fam.lam_rows.size
                                   for fam in sys_.families)
 
@@ -271,7 +279,8 @@ class MultibodyDAE:
         return J
 
     def residuals_per_jacobian(self):
-        return (2 + 13 * len(self.colours) + 2 * self.system.n_flex
+        masked = sum(len(e) < self._n_user for e in self.user_colours)  # colour_base's
+        return (2 + masked + 13 * len(self.colours) + 2 * self.system.n_flex
                 + (self.L.m + 2 if self._lambda_forces else 0))
 
     # -------------------------------------------------------------- projection (index-1)

@@ -33,6 +33,8 @@ from .compiled import (
     _g_entry,
     _group,
     _mass_at,
+    all_active,
+    colour_base,
     residual_jit,
 )
 from .rotations import quaternion_rate_matrix
@@ -94,7 +96,7 @@ def _emit(t, y, yp, cj, args, out, rows, cols, yp_only):
     G_blk, G_body, G_mod = scratch.G_blk, scratch.G_body, scratch.G_mod
     r0, r1, yy = scratch.r0, scratch.r1, scratch.yy
     (colour_ptr, colour_bodies, rows_ptr, rows_idx, M_rigid, _, _, lambda_forces,
-     Mfull) = jac
+     Mfull, _, _) = jac
     ggl, with_acc, o_v, o_a, o_lam, o_mu, o_mue = (layout[0], layout[1], layout[2], layout[3],
                                                     layout[4], layout[5], layout[6])
     dims = flex.dims
@@ -121,6 +123,7 @@ def _emit(t, y, yp, cj, args, out, rows, cols, yp_only):
     if not yp_only:
         residual_jit(t, y, yp, args, r0)
     for c in range(colour_ptr.size - 1):
+        base = r0 if yp_only else colour_base(c, t, y, yp, args, r0)
         for k in range(13):
             if not yp_only:
                 for i in range(y.size):
@@ -137,7 +140,9 @@ def _emit(t, y, yp, cj, args, out, rows, cols, yp_only):
                 for p in range(rows_ptr[b], rows_ptr[b + 1]):
                     row = rows_idx[p]
                     e = _put(out, rows, cols, e, row, col,
-                             0.0 if yp_only else (r1[row] - r0[row]) / step)
+                             0.0 if yp_only else (r1[row] - base[row]) / step)
+    if not yp_only:
+        all_active(args)
     for col0 in range(2 * nf):    # modal coordinates and velocities: over all rows
         col = nq_rigid + col0 if col0 < nf else nq + nv_rigid + col0 - nf
         e = _column(t, y, yp, args, yy, r0, r1, col, 0, r0.size, out, rows, cols, e, yp_only)

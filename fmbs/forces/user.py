@@ -81,7 +81,10 @@ def parameters_of(e, params, in_slots, in_offsets, in_at, fvals, work):
 
 @njit(cache=True)
 def _user_jit(fun_addr, fun_idx, mi, mj, params, lam_rows, lam_offsets, in_slots, in_offsets,
-              in_at, t, lam, fvals, mb, P, A, V, W, r, R, w_B, w_C, f, ch):
+              in_at, active, t, lam, fvals, mb, P, A, V, W, r, R, w_B, w_C, f, ch):
+    """Add every active element's wrench to ``f`` and write its channels (``active[e]`` 0:
+    element e is skipped, by the iteration matrix's columns of bodies it is not on,
+    compiled.jacobian_jit)."""
     if mi.size == 0:  # no element: skip the scratch allocations (called every residual)
         return
     x = np.empty(6)
@@ -90,6 +93,8 @@ def _user_jit(fun_addr, fun_idx, mi, mj, params, lam_rows, lam_offsets, in_slots
     work = np.empty(params.shape[1])
     nb = w_B.shape[0]
     for e in range(mi.size):
+        if active[e] == 0:
+            continue
         user_coordinates(mi[e], mj[e], mb, nb, P, A, V, W, R, w_B, w_C, x, xd)
         lam_e = reactions_of(e, lam, lam_rows, lam_offsets)
         p = parameters_of(e, params, in_slots, in_offsets, in_at, fvals, work)
@@ -259,7 +264,8 @@ class UserForce(ForceFamily):
     family = "user"
     arrays = (("fun_addr", "i8", 1), ("fun_idx", "i8", 1), ("mi", "i8", 1), ("mj", "i8", 1),
               ("params", "f8", 2), ("lam_rows", "i8", 1), ("lam_offsets", "i8", 1),
-              ("in_slots", "i8", 1), ("in_offsets", "i8", 1), ("in_at", "i8", 1))
+              ("in_slots", "i8", 1), ("in_offsets", "i8", 1), ("in_at", "i8", 1),
+              ("active", "i8", 1))
     # x (6), ẋ (9: with the spin of body J, ``spin_rate_of_body_j``), w: the wrench on J
     law_shape = (6, 9, 6)
     law_names = (("x", "y", "z", "rx", "ry", "rz"),
@@ -295,6 +301,7 @@ class UserForce(ForceFamily):
     def pack(self, marker_id, register_time_function, joint_rows):
         self.mi = self.marker_ids(marker_id, 0)
         self.mj = self.marker_ids(marker_id, 1)
+        self.active = np.ones(self.n, dtype=np.int64)
         functions = []
         for e in self.elements:
             if e.params["function"] not in functions:
