@@ -10,9 +10,10 @@
 
 Best of ``--repeat`` runs after one that loads the compiled kernels; the real-time factor is
 wall / simulated time. The shares per stage are the integrator's counters times the cost of
-one call of each compiled kernel timed alone on the run's initial state (residual,
-iteration matrix, its LU, dF/dy', one solve per residual: one per Newton iteration); the rest
-(error test, history, output) is the remainder of the wall time.
+one call of each compiled kernel timed alone (residual and iteration matrix: the mean over
+``STATES`` states of the run; its LU, dF/dy' and one solve per residual, one per Newton
+iteration, at the initial state); the rest (error test, history, output) is the remainder of
+the wall time.
 
     python -m benchmarks.wheelrail_speed [--case coach] [--json] [--repeat 3] [--t-end T]
         [--save PATH] [--no-keep-jacobian] [--linear-solver dense|sparse]
@@ -47,6 +48,7 @@ OPTIONS = dict(formulation="ggl", rtol=1e-5, atol=1e-7, dt_out=0.01)
 CHANNELS = ("force/contact_{k}/wheel_load", "force/contact_{k}/lateral_displacement")
 CONTACTS = {"bogie": ("1", "2"), "coach": ("11", "12", "21", "22")}
 T_END = {"bogie": 3.0, "coach": 2.0}
+STATES = 8  # the run's states at which the residual and iteration matrix are timed
 
 
 def bogie_case(V=SPEED, seed=12):
@@ -82,10 +84,12 @@ def _best_us(f, n, *args):
     return 1e6 * best
 
 
-def kernel_costs(system, q0, linear_solver="dense"):
+def kernel_costs(system, q0, linear_solver="dense", states=None):
     """Cost [µs] of one residual, one iteration matrix (``jacobian_jit``), one dF/dy'
     (``jacobian_yp_jit``), one LU and one solve with it (``linear_solver``: "dense" or
-    "sparse", as ``fmbs.simulate``) of the run's DAE at its initial state."""
+    "sparse", as ``fmbs.simulate``) of the run's DAE at its initial state; with ``states``
+    ((t, q, v) of a run) the residual and the iteration matrix are the mean over those (a
+    wheel with two contact points, in a curve, costs more than the centred start)."""
     dae = MultibodyDAE(system, OPTIONS["formulation"])
     y, yp = dae.initial_values(q0, None, 0.0)
     n = y.size
@@ -109,8 +113,13 @@ def kernel_costs(system, q0, linear_solver="dense"):
         solver.solve(A, fw, iw, b)
 
     lu_us = _best_us(lu, 200)
-    return dict(n=n, residual_us=_best_us(res, 500, 0.0, y, yp, dae.args, out),
-                jacobian_us=_best_us(jac, 20, 0.0, y, yp, 1e4, dae.args, J.T),
+    points = [(0.0, y, yp)] if states is None else [
+        (t, *dae.initial_values(q, v, t)) for t, q, v in states]
+    residual_us = np.mean([_best_us(res, 200, t, y_, yp_, dae.args, out)
+                           for t, y_, yp_ in points])
+    jacobian_us = np.mean([_best_us(jac, 10, t, y_, yp_, 1e4, dae.args, J.T)
+                           for t, y_, yp_ in points])
+    return dict(n=n, residual_us=residual_us, jacobian_us=jacobian_us,
                 jacobian_yp_us=_best_us(jyp, 500, 0.0, y, yp, 1e4, dae.args, J.T),
                 lu_us=lu_us, solve_us=_best_us(solve, 500),
                 residuals_per_jacobian=dae.residuals_per_jacobian())
@@ -134,7 +143,9 @@ def run(case="coach", t_end=None, repeat=3, save=None, keep_jacobian=True,
             best = (wall, r)
     wall, r = best
     st = r.info["stats"]
-    cost = kernel_costs(system, q0, linear_solver)
+    picks = np.linspace(0, len(r.t) - 1, STATES + 1).astype(int)[1:]
+    cost = kernel_costs(system, q0, linear_solver,
+                        states=[(r.t[i], r.q[i], r.v[i]) for i in picks])
     # one solve per Newton iteration, one residual per iteration (the first: the prediction's)
     shares = {"residual (steps)": st["nfev"] * cost["residual_us"],
               "iteration matrix": st["njev"] * (cost["jacobian_us"]
