@@ -18,20 +18,23 @@ cores made one LU 107 ms instead of 1.6 ms). Prints ``{"sim_s": 10, "wall_s": ..
 integrator's counters per 0.5 s and the components that limit h (`windows`).
 
 The contact model is that of the scenario runs (validation/ice1_coach.py's CONTACT_MODEL),
-the velocity tolerances the coach's (ice1_coach.ATOL_V: 1e-3 m/s for the sleepers and track
-frames, 1e-5 for the vehicle). Measured on a quiet machine, one BLAS thread, 438 unknowns,
-dense LU, best of 1 after the loading run:
+the velocity tolerances the coach's (ice1_coach.ATOL_V: 1e-3 m/s for the sleepers, 1e-5 for
+the vehicle). Measured on a quiet machine, one BLAS thread, dense LU, best of 2 after the
+loading run:
 
-| velocity tolerances | wall | rtf | steps | rejected | LU | iteration matrix | residual | rest |
-| --- | --- | --- | --- | --- | --- | --- | --- | --- |
-| ATOL_V | 23.0 s | 2.3 | 25 960 | 2 575 | 36 % | 20 % | 19 % | 18 % |
-| 1e-5 for all | 61.8 s | 6.2 | 49 409 | 7 843 | 28 % | 18 % | 14 % | 35 % |
+| version | wall | rtf | steps | rejected | n | residual | iter. matrix | LU | rest |
+| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |
+| moving frames, local contacts | 14.1 s | 1.41 | 28 150 | 2 962 | 230 | 40 % | 33 % | 12 % | 10 % |
+| moving track frames | 17.8 s | 1.78 | 28 208 | 2 962 | 230 | – | – | – | – |
+| driven track frames | 23.0 s | 2.3 | 25 960 | 2 575 | 438 | 19 % | 20 % | 36 % | 18 % |
 
-Kernels at the run's states: residual 74 us, iteration matrix 5.2 ms (one per Jacobian,
-the contact columns differenced), dense LU 1.63 ms, solve 28 us. With 1e-5 for all the
-component with the largest weighted error was a sleeper's roll or vertical velocity in most
-accepted steps (modes of about 550 Hz on the Hertz contacts); with ATOL_V it is a
-wheelset's roll velocity (docs/ice1_coach.md, "Speed").
+(n: unknowns; local contacts: the iteration matrix's colours evaluate only the contacts on
+their bodies.)
+(solves 5 % and 7 %). Kernels over 8 states of the run (the first row; the last row's at the
+centred start): residual 88 us, of which the four wheel-rail contacts about 80 % (the roll
+table's gap searches most of it), iteration matrix 5.0 ms, dense LU 0.31 ms (1.63 ms for 438
+unknowns), solve 12 us. A wheelset's roll velocity leads the error test (docs/ice1_coach.md,
+"Speed").
 """
 
 import argparse
