@@ -1,24 +1,30 @@
 """Real-time factor of the 10-car ICE-1 train (issue 18, section 2's last target: a 10-car train
 of the coach model runs 10 s of straight track at 200 km/h; report its real-time factor).
 
-The case is models/ice1_train.py (``--cars`` coaches, 13 vehicle bodies and 8 track-frame bodies
-each, couplers between the carbodies) with the coach's integrator options (ice1_coach.SIMULATION:
-GGL, rtol 1e-5, atol 1e-7, the velocity tolerances ice1_coach.ATOL_V, the Jacobian kept over
-changes of h, output every 10 ms). One run after a 1 ms run that loads the compiled kernels
-(numba's cache; not timed); build and finalize are timed apart from the run. rtf = wall /
-simulated time; ``machine_load`` is the 1-minute load average at the end (2 shared cores here: a
-load of 4 roughly halves the speed).
+The case is models/ice1_train.py (``--cars`` coaches, 13 vehicle bodies and 4 moving track
+frames each, couplers between the carbodies) with the coach's integrator options
+(ice1_coach.SIMULATION: GGL, rtol 1e-5, atol 1e-7, the velocity tolerances ice1_coach.ATOL_V,
+the Jacobian kept over changes of h, output every 10 ms). One run after a 1 ms run that loads
+the compiled kernels (numba's cache; not timed); build and finalize are timed apart from the
+run. rtf = wall / simulated time; ``machine_load`` is the 1-minute load average at the end (2
+shared cores here: a load of 4 roughly halves the speed).
 
     python -m benchmarks.train --json [--cars 10] [--sim-s 10] [--solver auto|dense|sparse]
 
 Prints ``{"bodies", "cars", "unknowns", "sim_s", "wall_s", "rtf", "steps", "linear_solver",
 "build_s", "machine_load"}`` and ``bodies_total``, ``rejected``, ``newton_failures``,
 ``jacobians``, ``lus`` (the integrator's counters), ``finalize_s``, ``warmup_s``:
-``bodies`` the vehicle's (``bodies_total`` with the track frames), ``unknowns`` the DAE's (q, v,
-the GGL multipliers), ``linear_solver`` the one used ("auto" resolved).
+``bodies`` the vehicle's (``bodies_total`` all of the system's; the track frames are none),
+``unknowns`` the DAE's (q, v, the GGL multipliers), ``linear_solver`` the one used ("auto"
+resolved).
 
 Measured (2 shared cores, the load average given):
 
+- 10 cars, the first 2 s, with the track frames as moving frames (no unknowns; 2300
+  unknowns in all), ice1_coach.ATOL_V (the sleepers at 1e-3 m/s), the iteration matrix's
+  colours evaluating only their contacts, load 1.1, one BLAS thread: 79.1 s wall, rtf 40,
+  8167 steps, 2558 rejected, 649 Newton failures, 1058 Jacobians, 4378 LUs; build 17 s,
+  finalize 12 s. The figures below are of the 80 driven track-frame bodies before.
 - 10 cars, the first 2 s, with ice1_coach.ATOL_V (the sleepers and track frames at 1e-3 m/s,
   load 1.4, one BLAS thread): 155 s wall, rtf 78, 7459 steps, 2205 rejected, 595 Newton
   failures, 934 Jacobians, 3934 LUs. With 1e-5 for all (the figures below): 13475 steps and

@@ -525,6 +525,8 @@ class System:
                  f"{self.nv} velocity coordinates, {self.n_constraints} independent constraint "
                  f"equations ({len(self.removed_rows)} redundant removed), "
                  f"{self.nv - self.n_constraints} degrees of freedom"]
+        if self.frame_names:
+            lines.append(f"  moving frames (no unknowns): {', '.join(self.frame_names)}")
         for el, eq in self.removed_rows:
             lines.append(f"  removed redundant equation: {el}.{eq}")
         return "\n".join(lines)

@@ -139,6 +139,7 @@ def test_bead_on_a_spinning_rod_runs_out_as_cosh():
                     bead.add_marker("axis", z_axis=(1, 0, 0)))
     s = m.finalize()
     assert s.nq == 7 and s.frame_names == ["rod"]
+    assert "moving frames (no unknowns): rod" in s.describe()
     res = fmbs.simulate(s, 1.0, dt_out=0.01, rtol=1e-9, atol=1e-11)
     r = np.hypot(res.q[:, 0], res.q[:, 1])
     np.testing.assert_allclose(r, r0 * np.cosh(w * res.t), rtol=1e-7)
