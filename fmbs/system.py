@@ -33,12 +33,9 @@ loading, from numba's disk cache, and user functions are pickled by reference.
 
 from __future__ import annotations
 
-import importlib
-import io
 import pickle
 
 import numpy as np
-from numba.core.dispatcher import Dispatcher
 
 from . import timefn
 from .assembly import assemble_initial_state
@@ -63,6 +60,7 @@ from .joints.primitives import (
     marker_states,
 )
 from .joints.user import c_callback
+from .pickling import dumps_by_reference, function_owners
 from .rotations import rotation_matrix
 
 EVALUATION_CACHE = 16  # compiled evaluations kept per System (one per run state)
@@ -266,9 +264,7 @@ class System:
         """A picklable copy of the state: no compiled pieces (rebuilt on first use), user
         functions by reference (module and name), an error naming the element otherwise."""
         state = {k: v for k, v in vars(self).items() if k != "_compiled"}
-        buffer = io.BytesIO()
-        _ByReference(buffer, _function_owners(self)).dump(state)
-        return {"system": buffer.getvalue()}
+        return {"system": dumps_by_reference(state, function_owners(self))}
 
     def __setstate__(self, data):
         vars(self).update(pickle.loads(data["system"]))
@@ -755,54 +751,3 @@ def build_system(model, *, assemble=True, keep=(), tol=1e-10, move_tol=1e-6):
         assemble_initial_state(system, bodies, [index[n] for n in keep], tol=tol,
                                move_tol=move_tol)
     return system
-
-
-# ==================================================================== pickling
-def _function_owners(system):
-    """id of every user function (numba dispatcher) of ``system`` → the element using it."""
-    owners = {}
-    for fam in system.families:
-        if fam.family == "user":
-            for el in fam.elements:
-                owners.setdefault(id(el.params["function"]), f"user force '{el.name}'")
-                out = el.params.get("outputs")
-                if out is not None:
-                    owners.setdefault(id(out.function), f"user force '{el.name}' (outputs)")
-    for c in system.model.constraints.values():
-        owners.setdefault(id(c.function), f"user constraint '{c.name}'")
-    return owners
-
-
-def _import_function(module, qualname):
-    obj = importlib.import_module(module)
-    for part in qualname.split("."):
-        obj = getattr(obj, part)
-    return obj
-
-
-class _ByReference(pickle.Pickler):
-    """Pickles numba dispatchers by reference (module and qualified name), so that a load
-    in another process gets the same function objects (``joint_friction`` is one) and its
-    cached compilation; a function that cannot be imported so is an error naming the
-    element that uses it."""
-
-    def __init__(self, file, owners):
-        super().__init__(file, protocol=pickle.HIGHEST_PROTOCOL)
-        self.owners = owners
-
-    def reducer_override(self, obj):
-        if not isinstance(obj, Dispatcher):
-            return NotImplemented
-        fn = obj.py_func
-        module, qualname = fn.__module__, fn.__qualname__
-        try:
-            found = _import_function(module, qualname)
-        except (ImportError, AttributeError):
-            found = None
-        if found is not obj:
-            who = self.owners.get(id(obj), "an element")
-            raise TypeError(
-                f"cannot pickle the system: {who} uses the function {qualname!r} of module "
-                f"{module!r}, which cannot be imported by that name (a lambda or a function "
-                f"defined inside another function); define it at module level.")
-        return _import_function, (module, qualname)

@@ -57,7 +57,7 @@ LAYER = {
     "fmbs.flexible": 1, "fmbs.flexible.data": 1, "fmbs.flexible.kernels": 1,
     # 0 base: FE library, integrators, results and their files, rotations, time functions,
     #   and the helpers that import nothing of fmbs (checks, 3-vectors, callbacks, kernel
-    #   argument packing, the kernel cache, plotting, export)
+    #   argument packing, the kernel cache, plotting, export, pickling by reference)
     "fmbs.fe": 0, "fmbs.fe.base": 0, "fmbs.fe.beam": 0, "fmbs.fe.craig_bampton": 0,
     "fmbs.fe.h5format": 0, "fmbs.fe.material": 0, "fmbs.fe.matrix_market": 0,
     "fmbs.fe.mesh": 0, "fmbs.fe.meshio_io": 0, "fmbs.fe.modal": 0, "fmbs.fe.nastran": 0,
@@ -70,7 +70,7 @@ LAYER = {
     "fmbs.results": 0, "fmbs.files": 0, "fmbs.writer": 0, "fmbs.plotting": 0, "fmbs.export": 0,
     "fmbs.rotations": 0, "fmbs.timefn": 0, "fmbs.checks": 0, "fmbs.vec3": 0,
     "fmbs.callbacks": 0, "fmbs.kernel_args": 0, "fmbs.kernel_cache": 0, "fmbs.kernel_linalg": 0,
-    "fmbs.model_script": 0,
+    "fmbs.model_script": 0, "fmbs.pickling": 0,
 }
 #: layers of the plan whose modules are not written yet
 PLANNED = set()
