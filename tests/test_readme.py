@@ -13,8 +13,8 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), re.S)
 
 
-def test_the_tour_has_its_seven_snippets():
-    assert len(BLOCKS) == 7
+def test_the_tour_has_its_eight_snippets():
+    assert len(BLOCKS) == 8
 
 
 @pytest.mark.parametrize("k", range(len(BLOCKS)))
@@ -48,6 +48,10 @@ def test_readme_snippet_runs_as_shown(k, tmp_path, monkeypatch):
         assert namespace["again"].skipped == 3 and namespace["again"].lost == 0
         assert len(list((tmp_path / "out" / "chain_study").glob("*.h5"))) == 3
         assert all(np.isfinite(r["value"]) for r in namespace["rows"])
+    if k == 7:  # the shaker: the steady amplitude is X |T(r, ζ)| (transient e^(−4 · 3) gone)
+        amplitude, reference = (float(v) for v in printed.split())
+        assert amplitude == pytest.approx(reference, rel=2e-3)
+        assert reference == pytest.approx(0.00265, rel=2e-3)
     if k == 5:  # at the first bending, inertia relief misses the modal inertia: C ≪ D
         # (validation.stress_recovery_beam at 9 Hz in steady state: C/reference = 0.05)
         lines = dict(line.split()[:2] for line in printed.splitlines()[:2])
