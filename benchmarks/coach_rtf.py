@@ -94,7 +94,8 @@ def windows(t_end=SIM_S, width=0.5, linear_solver="dense"):
     bdf_ = BDF(compiled.residual_jit, 0.0, y0, yp0, t_end, rtol=opts["rtol"],
                atol=dae.absolute_tolerances(opts["atol"], y0, atol_v), jac=jac,
                jac_yp=jac_yp, error_scale=dae.error_scale(),
-               index2=dae.index2_mask(), jitted=True, args=dae.args, linear_solver=solver)
+               index2=dae.index2_mask(), jitted=True, args=dae.args, linear_solver=solver,
+               ndf=opts["ndf"])
     n = y0.size
     buf = (np.empty(1), np.empty((1, n)), np.empty((1, n)),
            np.empty((1, bdf.N_COUNTERS), dtype=np.int64))

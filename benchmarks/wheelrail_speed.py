@@ -133,6 +133,7 @@ def run(case="coach", t_end=None, repeat=3, save=None, keep_jacobian=True,
     opts = dict(OPTIONS, keep_jacobian=keep_jacobian, linear_solver=linear_solver)
     if case == "coach":  # the coach's own velocity tolerance (ice1_coach.SIMULATION)
         opts["atol_v"] = ice1_coach.SIMULATION["atol_v"]
+        opts["ndf"] = ice1_coach.SIMULATION["ndf"]
     fmbs.simulate(system, 0.01, q0=q0, **opts)  # compile or load the kernels
     best = None
     for _ in range(repeat):

@@ -15,6 +15,7 @@ A model script defines ``build_model() -> fmbs.Model`` (given ``t_end`` [s] if i
 that argument, e.g. to lay out a track long enough) and may define a dict ``SIMULATION`` with
 defaults for ``t_end``, ``formulation``, ``rtol``, ``atol``, ``atol_v``, ``dt_out``, ``statics``,
 ``keep_jacobian`` (``fmbs.simulate``'s option: wheel–rail models run 3x faster with it),
+``ndf`` (``fmbs.simulate``'s numerical differentiation formulas),
 ``linear_solver`` ("auto", "dense" or "sparse", ``fmbs.simulate``'s option) and ``plot`` (panels
 of channels: a name, ``"name:component"`` or a list of those drawn together).
 Every option is checked before anything is built or written. A run streams to
@@ -39,7 +40,7 @@ from .plotting import panel_selections
 EXIT_FAILED = 1
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report a Ctrl-C
 SIMULATION_KEYS = ("t_end", "formulation", "rtol", "atol", "atol_v", "dt_out", "statics",
-                   "keep_jacobian", "linear_solver", "plot")
+                   "keep_jacobian", "ndf", "linear_solver", "plot")
 SOLVER_OPTIONS = ("formulation", "rtol", "atol", "atol_v", "dt_out")
 DEFAULTS = {"formulation": "ggl", "rtol": 1e-6, "atol": 1e-6, "atol_v": None, "dt_out": None}
 # frames of these packages are fmbs's own: an error is reported where the user's code called in
@@ -110,7 +111,7 @@ def run_config(module, args):
                 raise CliError(f"{source[key]}: {exc}") from None
     options = {k: config.get(k, DEFAULTS[k]) for k in SOLVER_OPTIONS}
     t_eval = check_options(t_end, **options)
-    for key in ("statics", "keep_jacobian"):
+    for key in ("statics", "keep_jacobian", "ndf"):
         if not isinstance(config.get(key, False), bool):
             raise CliError(f"{source[key]}: must be True or False, got {config[key]!r}.")
     if config.get("linear_solver", "auto") not in LINEAR_SOLVERS:
@@ -178,6 +179,7 @@ def run(args):
                        rtol=config["rtol"], atol=config["atol"], atol_v=config["atol_v"],
                        dt_out=config["dt_out"],
                        keep_jacobian=config.get("keep_jacobian", False),
+                       ndf=config.get("ndf", False),
                        linear_solver=config.get("linear_solver", "auto"), q0=q0, out=h5,
                        progress=True)
     except SimulationError as exc:

@@ -140,7 +140,7 @@ def velocity_tolerances(system, atol, atol_v):
 def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=None, q0=None,
              v0=None, t0=0.0, dt_out=None, accelerations=False, multipliers=False, out=None,
              progress=False, max_step=np.inf, first_step=None, max_order=5, events=(),
-             keep_jacobian=False, linear_solver="auto", raise_on_failure=True):
+             keep_jacobian=False, linear_solver="auto", ndf=False, raise_on_failure=True):
     """Integrate ``system`` from ``t0`` to ``t_end`` [s].
 
     Parameters
@@ -191,6 +191,13 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
         machine (sparse: 4.6 s CPU). The ICE-1 coach (438 unknowns, 6 % of the entries):
         0.25 s in 1.24 s dense, 1.28 s sparse (benchmarks/wheelrail_speed.py), so it stays
         dense.
+    ndf : the numerical differentiation formulas of Shampine & Reichelt (1997, the
+        ``kappa`` of their Table 1; MATLAB's ode15s and scipy's BDF take them by default)
+        instead of the plain BDF: smaller error constants at orders 1–4 for a little of the
+        stability angle (order 2: 90° to 85°). Measured on the ICE-1 coach at 300 km/h
+        (benchmarks/coach_rtf.py, 10 s): 20 696 steps against 28 150, the primary spring and
+        trailing-arm bushing forces as close to a run at rtol 1e-7, atol 1e-9 as with BDF
+        (docs/ice1_coach.md, "Speed").
     events : ``fmbs.Event(fun, terminal=False, direction=0)`` objects with
         ``fun(t, q, v, lam) -> float``; zero crossings are located on the dense output and
         listed in ``results.info["events"]`` (a terminal one ends the run there).
@@ -202,8 +209,9 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
                            dt_out=dt_out, max_step=max_step, first_step=first_step,
                            max_order=max_order, atol_v=atol_v)
     atol_v_values = velocity_tolerances(system, atol, atol_v)
-    if not isinstance(keep_jacobian, bool):
-        raise TypeError(f"`keep_jacobian` must be True or False, got {keep_jacobian!r}.")
+    for name, value in (("keep_jacobian", keep_jacobian), ("ndf", ndf)):
+        if not isinstance(value, bool):
+            raise TypeError(f"`{name}` must be True or False, got {value!r}.")
     if not isinstance(linear_solver, str) or linear_solver not in LINEAR_SOLVERS:
         raise ValueError(f"`linear_solver` must be one of {LINEAR_SOLVERS}, got "
                          f"{linear_solver!r}.")
@@ -219,6 +227,7 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
                    {k: float(v) for k, v in atol_v.items()} if isinstance(atol_v, Mapping)
                    else atol_v),
         "error_test": {"accelerations": accelerations, "multipliers": multipliers},
+        "ndf": ndf,
         "flexible_bodies": {b.name: b.data.signature() for b in system.model.bodies.values()
                             if hasattr(b, "data") and hasattr(b.data, "signature")},
     })
@@ -229,7 +238,8 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
                                   t0=t0, accelerations=accelerations, multipliers=multipliers,
                                   progress=progress, max_step=max_step, first_step=first_step,
                                   max_order=max_order, events=events,
-                                  keep_jacobian=keep_jacobian, linear_solver=linear_solver)
+                                  keep_jacobian=keep_jacobian, linear_solver=linear_solver,
+                                  ndf=ndf)
     except KeyboardInterrupt as exc:
         at = "before the first output point" if recording.t_last is None else (
             f"at t = {recording.t_last:.6g} s")
@@ -254,7 +264,7 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
 
 def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, atol_v, q0, v0, t0,
               accelerations, multipliers, progress, max_step, first_step, max_order, events,
-              keep_jacobian, linear_solver):
+              keep_jacobian, linear_solver, ndf):
     """The integration of ``simulate``, every stored point into ``recording``; returns the
     solution and the wall time [s]."""
     switches = (Switches(system) if system.switched_friction or system.unilateral_rows
@@ -286,7 +296,7 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, atol
             t0, t_end, q0, v0, events, t_eval, store_point,
             dict(rtol=rtol, max_step=max_step, max_order=max_order,
                  first_step=first_step, keep_jacobian=keep_jacobian,
-                 linear_solver=linear_solver, poll=recording.check_terminated),
+                 linear_solver=linear_solver, ndf=ndf, poll=recording.check_terminated),
             (atol, atol_v))
         info["switches"] = [dict(t=t, element=e, state=st, direction=d)
                             for t, e, st, d in switches.log]
@@ -301,7 +311,7 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, atol
                        error_scale=dae.error_scale(), index2=dae.index2_mask(),
                        max_step=max_step, max_order=max_order, first_step=first_step,
                        component_names=dae.component_names(), t_eval=t_eval, callback=store,
-                       poll=recording.check_terminated)
+                       poll=recording.check_terminated, ndf=ndf)
         compiled = not dae_events
         jam = self_locking_message(system, t0, *dae.unpack(y0)[:2])
         if jam is not None:  # no consistent state to start from
@@ -433,7 +443,7 @@ def _integrate_switched(switches, system, formulation, dae_options, t0, t_end, q
                       max_step=min(options["max_step"], switches.zone_max_step(t, q, v)),
                       max_order=options["max_order"], first_step=options["first_step"],
                       component_names=dae.component_names(), t_eval=seg_eval,
-                      callback=callback, poll=options["poll"])
+                      callback=callback, poll=options["poll"], ndf=options["ndf"])
         solver, jac, jac_yp = linear_algebra(options["linear_solver"], dae, t, y0, yp0,
                                               options["keep_jacobian"])
         project = kernels.project_jit if formulation == "index1" else None

@@ -179,7 +179,7 @@ FIG19_AS_PRINTED = dict(arm_d=(1e6, 1e6, 1e6, 1e5, 10.0, 1e5), elastomer_d=(6e4,
 #: and v: 2.2 times the steps again (docs/ice1_coach.md, "Speed").
 ATOL_V = {"*": 1e-5, "*sleeper_*": 1e-3}
 SIMULATION = dict(t_end=4.0, formulation="ggl", rtol=1e-5, atol=1e-7, atol_v=ATOL_V, dt_out=0.01,
-                  keep_jacobian=True,
+                  keep_jacobian=True, ndf=True,
                   plot=["force/contact_11/lateral_displacement",
                         ["force/primary_11l/wrench:fz", "force/primary_11r/wrench:fz"],
                         ["force/primary_11l/wrench:fy", "force/primary_11r/wrench:fy"]])

@@ -61,7 +61,7 @@ __all__ = ["ANALYSES", "Campaign", "Case", "canonical_json", "case_key", "load_c
 ANALYSES = ("simulate", "covariance", "durability")
 #: options of a "simulate" case (fmbs.simulate's; t_end required)
 SIMULATION_KEYS = ("t_end", "formulation", "rtol", "atol", "atol_v", "dt_out", "statics",
-                   "keep_jacobian", "linear_solver")
+                   "keep_jacobian", "ndf", "linear_solver")
 #: options of a "covariance" case (fmbs.linear.covariance's: derivative order, route)
 COVARIANCE_KEYS = ("order", "method")
 CASE_KEYS = ("name", "script", "analysis", "params", "simulation", "config")
@@ -301,7 +301,7 @@ def _case(d, base, root, where, hashes, signatures):
                 check_options(options["t_end"], **solver)
             except (TypeError, ValueError) as exc:
                 raise ValueError(f"{where}: `simulation`: {exc}") from None
-            for k in ("statics", "keep_jacobian"):
+            for k in ("statics", "keep_jacobian", "ndf"):
                 if not isinstance(options.get(k, False), bool):
                     raise ValueError(f"{where}: `simulation.{k}` must be true or false.")
             if options.get("linear_solver", "dense") not in LINEAR_SOLVERS:

@@ -141,6 +141,10 @@ def test_bad_simulation_dict_names_the_script(tmp_path, capsys):
     assert fmbs_cli("run", bad, "--out", tmp_path / "out") == 1
     (line,) = stderr_lines(capsys.readouterr())
     assert f"SIMULATION['keep_jacobian'] in {bad}: must be True or False, got 1." in line
+    bad = script(tmp_path, PENDULUM.replace("dt_out=0.01", "dt_out=0.01, ndf='yes'"))
+    assert fmbs_cli("run", bad, "--out", tmp_path / "out") == 1
+    (line,) = stderr_lines(capsys.readouterr())
+    assert f"SIMULATION['ndf'] in {bad}: must be True or False, got 'yes'." in line
     bad = script(tmp_path, PENDULUM.replace("dt_out=0.01", "dt_out=0.01, linear_solver='lu'"))
     assert fmbs_cli("run", bad, "--out", tmp_path / "out") == 1
     (line,) = stderr_lines(capsys.readouterr())

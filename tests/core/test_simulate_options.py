@@ -71,6 +71,31 @@ def test_keep_jacobian_conserves_energy_with_fewer_jacobians(pendulum):
 def test_keep_jacobian_must_be_a_bool(pendulum):
     with pytest.raises(TypeError, match="`keep_jacobian` must be True or False"):
         fmbs.simulate(pendulum(), 0.1, keep_jacobian="yes")
+    with pytest.raises(TypeError, match="`ndf` must be True or False"):
+        fmbs.simulate(pendulum(), 0.1, ndf=1)
+
+
+def test_ndf_reaches_the_stepper_and_keeps_the_error():
+    """The 300 Hz oscillator (x0 cos ωt) at rtol 1e-6, atol 1e-9 over 6 periods with the
+    numerical differentiation formulas (Shampine & Reichelt 1997) and with plain BDF: another
+    step sequence (measured 386 against 368 steps; on the ICE-1 coach NDF takes 26 % fewer,
+    benchmarks/coach_rtf.py), a displacement error against the closed form of the same size
+    (measured 1.9e-8 against 2.9e-8 m; bound 3 times BDF's and 0.5 % of x0), and the run
+    records the choice."""
+    w = 2 * np.pi * 300.0
+    x0 = 1e-4
+    model = fmbs.Model("stiff_oscillator", gravity=(0, 0, 0))
+    body = model.add_body("mass", mass=1.0, inertia=(1, 1, 1), position=(0, 0, x0))
+    model.add_prismatic("guide", model.ground.add_marker("rail"), body.add_marker("slider"))
+    model.add_spring_damper("spring", model.ground.add_marker("top", (0, 0, 1.0)),
+                            body.marker("slider"), stiffness=w * w, free_length=1.0)
+    s = model.finalize()
+    bdf, ndf = (fmbs.simulate(s, 0.02, rtol=1e-6, atol=1e-9, dt_out=2e-4, ndf=flag)
+                for flag in (False, True))
+    err = [np.abs(r.q[:, 2] - x0 * np.cos(w * r.t)).max() for r in (bdf, ndf)]
+    assert err[1] < 3 * err[0] and err[1] < 5e-3 * x0, err
+    assert ndf.info["stats"]["n_steps"] != bdf.info["stats"]["n_steps"]
+    assert ndf.info["ndf"] is True and bdf.info["ndf"] is False
 
 
 def test_velocity_tolerance_of_a_stiff_oscillator():
