@@ -95,7 +95,8 @@ def windows(t_end=SIM_S, width=0.5, linear_solver="dense"):
                atol=dae.absolute_tolerances(opts["atol"], y0, atol_v), jac=jac,
                jac_yp=jac_yp, error_scale=dae.error_scale(),
                index2=dae.index2_mask(), jitted=True, args=dae.args, linear_solver=solver,
-               ndf=opts["ndf"])
+               ndf=opts["ndf"], jacobian_rate=opts["jacobian_rate"],
+               jacobian_max_age=opts["jacobian_max_age"])
     n = y0.size
     buf = (np.empty(1), np.empty((1, n)), np.empty((1, n)),
            np.empty((1, bdf.N_COUNTERS), dtype=np.int64))

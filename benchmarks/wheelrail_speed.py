@@ -134,6 +134,8 @@ def run(case="coach", t_end=None, repeat=3, save=None, keep_jacobian=True,
     if case == "coach":  # the coach's own velocity tolerance (ice1_coach.SIMULATION)
         opts["atol_v"] = ice1_coach.SIMULATION["atol_v"]
         opts["ndf"] = ice1_coach.SIMULATION["ndf"]
+        opts["jacobian_rate"] = ice1_coach.SIMULATION["jacobian_rate"]
+        opts["jacobian_max_age"] = ice1_coach.SIMULATION["jacobian_max_age"]
     fmbs.simulate(system, 0.01, q0=q0, **opts)  # compile or load the kernels
     best = None
     for _ in range(repeat):

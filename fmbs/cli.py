@@ -15,9 +15,10 @@ A model script defines ``build_model() -> fmbs.Model`` (given ``t_end`` [s] if i
 that argument, e.g. to lay out a track long enough) and may define a dict ``SIMULATION`` with
 defaults for ``t_end``, ``formulation``, ``rtol``, ``atol``, ``atol_v``, ``dt_out``, ``statics``,
 ``keep_jacobian`` (``fmbs.simulate``'s option: wheel–rail models run 3x faster with it),
-``ndf`` (``fmbs.simulate``'s numerical differentiation formulas),
-``linear_solver`` ("auto", "dense" or "sparse", ``fmbs.simulate``'s option) and ``plot`` (panels
-of channels: a name, ``"name:component"`` or a list of those drawn together).
+``jacobian_rate`` and ``jacobian_max_age`` (when a kept Jacobian is renewed), ``ndf`` (the
+numerical differentiation formulas), ``linear_solver`` ("auto", "dense" or "sparse",
+``fmbs.simulate``'s option) and ``plot`` (panels of channels: a name, ``"name:component"`` or
+a list of those drawn together).
 Every option is checked before anything is built or written. A run streams to
 ``<out>/<model>.running.h5`` and, when finished, replaces ``<out>/<model>.h5`` and its PNG; a
 failed or interrupted run (Ctrl-C: exit code 130) is kept as ``<model>.failed.h5`` or
@@ -40,7 +41,8 @@ from .plotting import panel_selections
 EXIT_FAILED = 1
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report a Ctrl-C
 SIMULATION_KEYS = ("t_end", "formulation", "rtol", "atol", "atol_v", "dt_out", "statics",
-                   "keep_jacobian", "ndf", "linear_solver", "plot")
+                   "keep_jacobian", "jacobian_rate",
+                   "jacobian_max_age", "ndf", "linear_solver", "plot")
 SOLVER_OPTIONS = ("formulation", "rtol", "atol", "atol_v", "dt_out")
 DEFAULTS = {"formulation": "ggl", "rtol": 1e-6, "atol": 1e-6, "atol_v": None, "dt_out": None}
 # frames of these packages are fmbs's own: an error is reported where the user's code called in
@@ -114,6 +116,13 @@ def run_config(module, args):
     for key in ("statics", "keep_jacobian", "ndf"):
         if not isinstance(config.get(key, False), bool):
             raise CliError(f"{source[key]}: must be True or False, got {config[key]!r}.")
+    rate = config.get("jacobian_rate")
+    if rate is not None and (isinstance(rate, bool) or not isinstance(rate, (int, float))
+                             or not 0.0 < rate < 1.0):
+        raise CliError(f"{source['jacobian_rate']}: must be a number in (0, 1), got {rate!r}.")
+    age = config.get("jacobian_max_age")
+    if age is not None and (isinstance(age, bool) or not isinstance(age, int) or age < 1):
+        raise CliError(f"{source['jacobian_max_age']}: must be an integer >= 1, got {age!r}.")
     if config.get("linear_solver", "auto") not in LINEAR_SOLVERS:
         raise CliError(f"{source['linear_solver']}: must be one of {LINEAR_SOLVERS}, got "
                        f"{config['linear_solver']!r}.")
@@ -180,6 +189,8 @@ def run(args):
                        dt_out=config["dt_out"],
                        keep_jacobian=config.get("keep_jacobian", False),
                        ndf=config.get("ndf", False),
+                       jacobian_rate=config.get("jacobian_rate"),
+                       jacobian_max_age=config.get("jacobian_max_age"),
                        linear_solver=config.get("linear_solver", "auto"), q0=q0, out=h5,
                        progress=True)
     except SimulationError as exc:

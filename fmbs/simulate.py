@@ -140,7 +140,8 @@ def velocity_tolerances(system, atol, atol_v):
 def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=None, q0=None,
              v0=None, t0=0.0, dt_out=None, accelerations=False, multipliers=False, out=None,
              progress=False, max_step=np.inf, first_step=None, max_order=5, events=(),
-             keep_jacobian=False, linear_solver="auto", ndf=False, raise_on_failure=True):
+             keep_jacobian=False, jacobian_rate=None, jacobian_max_age=None,
+             linear_solver="auto", ndf=False, raise_on_failure=True):
     """Integrate ``system`` from ``t0`` to ``t_end`` [s].
 
     Parameters
@@ -180,6 +181,18 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
         Measured: 3.3x faster on the ICE-1 coach at 300 km/h (benchmarks/wheelrail_speed.py),
         not faster on the spatial chain and Andrews' squeezer (small systems whose Jacobian
         is cheap and goes stale fast); hence off by default.
+    jacobian_rate : with ``keep_jacobian``, the contraction rate of Newton's iteration above
+        which the kept Jacobian is evaluated anew (in (0, 1); default 0.2, which Andrews'
+        squeezer needs: 0.3 failed there at h = 1e-17). A model whose Newton iterations
+        converge with an older Jacobian can take a higher one: the ICE-1 coach at 300 km/h
+        takes 0.5 (``ice1_coach.SIMULATION``), its Jacobians are a third of its time.
+    jacobian_max_age : with ``keep_jacobian``, the accepted steps after which the kept
+        Jacobian is evaluated anew (an integer ≥ 1; default 51, CVODE's MSBJ). The rate
+        rule above renews a Jacobian that has gone stale, so a model whose Jacobian stays
+        good can take more: the coach takes 400 (with 0.5: 260 instead of 740 Jacobians
+        over 10 s at 300 km/h, the same steps). Not for every model: the conservative
+        pendulum of the tests fails with both (at h = 3e-16 s), with 0.5 alone it takes
+        1.8 times the steps.
     linear_solver : "auto" (default), "dense" or "sparse". "dense": LAPACK's LU of the dense
         iteration matrix (compiled.jacobian_jit); "sparse": the matrix as a list of entries
         (jacobian_coo.py) and the sparse LU of integrate/sparse_lu.py, in a minimum-degree
@@ -212,6 +225,16 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
     for name, value in (("keep_jacobian", keep_jacobian), ("ndf", ndf)):
         if not isinstance(value, bool):
             raise TypeError(f"`{name}` must be True or False, got {value!r}.")
+    if jacobian_rate is not None and (
+            isinstance(jacobian_rate, bool) or not isinstance(jacobian_rate, numbers.Real)
+            or not 0.0 < jacobian_rate < 1.0):
+        raise ValueError(f"`jacobian_rate` must be a number in (0, 1) (Newton's contraction "
+                         f"rate), got {jacobian_rate!r}.")
+    if jacobian_max_age is not None and (
+            isinstance(jacobian_max_age, bool)
+            or not isinstance(jacobian_max_age, numbers.Integral) or jacobian_max_age < 1):
+        raise ValueError(f"`jacobian_max_age` must be an integer >= 1 (accepted steps), got "
+                         f"{jacobian_max_age!r}.")
     if not isinstance(linear_solver, str) or linear_solver not in LINEAR_SOLVERS:
         raise ValueError(f"`linear_solver` must be one of {LINEAR_SOLVERS}, got "
                          f"{linear_solver!r}.")
@@ -228,6 +251,8 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
                    else atol_v),
         "error_test": {"accelerations": accelerations, "multipliers": multipliers},
         "ndf": ndf,
+        "jacobian_rate": jacobian_rate,
+        "jacobian_max_age": jacobian_max_age,
         "flexible_bodies": {b.name: b.data.signature() for b in system.model.bodies.values()
                             if hasattr(b, "data") and hasattr(b.data, "signature")},
     })
@@ -239,7 +264,8 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
                                   progress=progress, max_step=max_step, first_step=first_step,
                                   max_order=max_order, events=events,
                                   keep_jacobian=keep_jacobian, linear_solver=linear_solver,
-                                  ndf=ndf)
+                                  ndf=ndf, jacobian_rate=jacobian_rate,
+                                  jacobian_max_age=jacobian_max_age)
     except KeyboardInterrupt as exc:
         at = "before the first output point" if recording.t_last is None else (
             f"at t = {recording.t_last:.6g} s")
@@ -264,7 +290,7 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
 
 def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, atol_v, q0, v0, t0,
               accelerations, multipliers, progress, max_step, first_step, max_order, events,
-              keep_jacobian, linear_solver, ndf):
+              keep_jacobian, linear_solver, ndf, jacobian_rate, jacobian_max_age):
     """The integration of ``simulate``, every stored point into ``recording``; returns the
     solution and the wall time [s]."""
     switches = (Switches(system) if system.switched_friction or system.unilateral_rows
@@ -296,7 +322,8 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, atol
             t0, t_end, q0, v0, events, t_eval, store_point,
             dict(rtol=rtol, max_step=max_step, max_order=max_order,
                  first_step=first_step, keep_jacobian=keep_jacobian,
-                 linear_solver=linear_solver, ndf=ndf, poll=recording.check_terminated),
+                 linear_solver=linear_solver, ndf=ndf, jacobian_rate=jacobian_rate,
+                 jacobian_max_age=jacobian_max_age, poll=recording.check_terminated),
             (atol, atol_v))
         info["switches"] = [dict(t=t, element=e, state=st, direction=d)
                             for t, e, st, d in switches.log]
@@ -311,7 +338,8 @@ def _simulate(system, t_end, t_eval, recording, *, formulation, rtol, atol, atol
                        error_scale=dae.error_scale(), index2=dae.index2_mask(),
                        max_step=max_step, max_order=max_order, first_step=first_step,
                        component_names=dae.component_names(), t_eval=t_eval, callback=store,
-                       poll=recording.check_terminated, ndf=ndf)
+                       poll=recording.check_terminated, ndf=ndf, jacobian_rate=jacobian_rate,
+                       jacobian_max_age=jacobian_max_age)
         compiled = not dae_events
         jam = self_locking_message(system, t0, *dae.unpack(y0)[:2])
         if jam is not None:  # no consistent state to start from
@@ -443,7 +471,9 @@ def _integrate_switched(switches, system, formulation, dae_options, t0, t_end, q
                       max_step=min(options["max_step"], switches.zone_max_step(t, q, v)),
                       max_order=options["max_order"], first_step=options["first_step"],
                       component_names=dae.component_names(), t_eval=seg_eval,
-                      callback=callback, poll=options["poll"], ndf=options["ndf"])
+                      callback=callback, poll=options["poll"], ndf=options["ndf"],
+                      jacobian_rate=options["jacobian_rate"],
+                      jacobian_max_age=options["jacobian_max_age"])
         solver, jac, jac_yp = linear_algebra(options["linear_solver"], dae, t, y0, yp0,
                                               options["keep_jacobian"])
         project = kernels.project_jit if formulation == "index1" else None

@@ -178,8 +178,13 @@ FIG19_AS_PRINTED = dict(arm_d=(1e6, 1e6, 1e6, 1e5, 10.0, 1e5), elastomer_d=(6e4,
 #: σ = −0.29 to +1.28 1/s (validation/ice1_stability.py), so they keep 1e-5. One atol for q
 #: and v: 2.2 times the steps again (docs/ice1_coach.md, "Speed").
 ATOL_V = {"*": 1e-5, "*sleeper_*": 1e-3}
+#: The integrator: GGL, rtol 1e-5, atol 1e-7 and ATOL_V; the numerical differentiation
+#: formulas (ndf: 26 % fewer steps than BDF here at the same errors against the tight runs);
+#: the Jacobian kept over changes of h and renewed when Newton contracts slower than 0.5 or
+#: after 400 steps (the contacts' Jacobian stays good that long: 260 instead of 740 Jacobians
+#: over 10 s at 300 km/h, the same steps; docs/ice1_coach.md, "Speed").
 SIMULATION = dict(t_end=4.0, formulation="ggl", rtol=1e-5, atol=1e-7, atol_v=ATOL_V, dt_out=0.01,
-                  keep_jacobian=True, ndf=True,
+                  keep_jacobian=True, ndf=True, jacobian_rate=0.5, jacobian_max_age=400,
                   plot=["force/contact_11/lateral_displacement",
                         ["force/primary_11l/wrench:fz", "force/primary_11r/wrench:fz"],
                         ["force/primary_11l/wrench:fy", "force/primary_11r/wrench:fy"]])

@@ -56,7 +56,7 @@ WHEELSETS = ("11", "12", "21", "22")
 STABILITY_CACHE = Path("out/validation/ice1_stability/result.json")
 DT_OUT = 0.005        # [s] output interval (200 Hz: the primary-spring loads reach ~30 Hz)
 TOLERANCES = {k: ice1_coach.SIMULATION[k] for k in ("rtol", "atol", "atol_v", "keep_jacobian",
-                                                    "ndf")}
+                                                    "ndf", "jacobian_rate", "jacobian_max_age")}
 T_SKIP = 0.5          # [s] left out of the statistics (start from the static state)
 #: the coach's contact model of the runs (models/ice1_coach.build_model's ``contact_model``):
 #: the roll table with the continuous law of the second point (wheelrail/roll_table.py).

@@ -113,7 +113,8 @@ def time_run(t_end=T_END, rerun=False):
             and key_file.read_text().strip() == key):
         OUT.mkdir(parents=True, exist_ok=True)
         opts = {k: v for k, v in coach.SIMULATION.items()
-                if k in ("formulation", "rtol", "atol", "atol_v", "keep_jacobian", "ndf")}
+                if k in ("formulation", "rtol", "atol", "atol_v", "keep_jacobian", "ndf",
+                         "jacobian_rate", "jacobian_max_age")}
         tmp = path.with_suffix(".part.h5")
         fmbs.simulate(system, t_end, dt_out=DT_OUT, out=tmp, **opts)
         os.replace(tmp, path)

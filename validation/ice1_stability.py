@@ -125,6 +125,8 @@ RUN_AFTER, BISECTION_RUN_AFTER = 80.0, 50.0
 #: integration of the half-sine runs (the coach's own settings, models/ice1_coach.py, on the
 #: rigid track: its velocity tolerances but the sleepers')
 SIMULATION = dict(formulation="ggl", rtol=1e-5, atol=1e-7, keep_jacobian=True, ndf=True,
+                  jacobian_rate=ice1_coach.SIMULATION["jacobian_rate"],
+                  jacobian_max_age=ice1_coach.SIMULATION["jacobian_max_age"],
                   atol_v={k: v for k, v in ice1_coach.ATOL_V.items() if "sleeper" not in k})
 #: wheelset lateral displacement on the track [m] past which a run has climbed the flange:
 #: the end of the contact table (ice1_coach.contact_table), where the contact angle of

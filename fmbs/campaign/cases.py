@@ -61,7 +61,8 @@ __all__ = ["ANALYSES", "Campaign", "Case", "canonical_json", "case_key", "load_c
 ANALYSES = ("simulate", "covariance", "durability")
 #: options of a "simulate" case (fmbs.simulate's; t_end required)
 SIMULATION_KEYS = ("t_end", "formulation", "rtol", "atol", "atol_v", "dt_out", "statics",
-                   "keep_jacobian", "ndf", "linear_solver")
+                   "keep_jacobian", "jacobian_rate",
+                   "jacobian_max_age", "ndf", "linear_solver")
 #: options of a "covariance" case (fmbs.linear.covariance's: derivative order, route)
 COVARIANCE_KEYS = ("order", "method")
 CASE_KEYS = ("name", "script", "analysis", "params", "simulation", "config")
@@ -304,6 +305,15 @@ def _case(d, base, root, where, hashes, signatures):
             for k in ("statics", "keep_jacobian", "ndf"):
                 if not isinstance(options.get(k, False), bool):
                     raise ValueError(f"{where}: `simulation.{k}` must be true or false.")
+            rate = options.get("jacobian_rate")
+            if rate is not None and (isinstance(rate, bool) or not isinstance(rate, (int, float))
+                                     or not 0.0 < rate < 1.0):
+                raise ValueError(f"{where}: `simulation.jacobian_rate` must be a number in "
+                                 f"(0, 1), got {rate!r}.")
+            age = options.get("jacobian_max_age")
+            if age is not None and (isinstance(age, bool) or not isinstance(age, int) or age < 1):
+                raise ValueError(f"{where}: `simulation.jacobian_max_age` must be an integer "
+                                 f">= 1, got {age!r}.")
             if options.get("linear_solver", "dense") not in LINEAR_SOLVERS:
                 raise ValueError(f"{where}: `simulation.linear_solver` must be one of "
                                  f"{LINEAR_SOLVERS}.")

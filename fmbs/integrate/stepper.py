@@ -305,6 +305,12 @@ class BDF:
         is ``J(cj') = J(cj) + (cj' - cj) B``, refactored without a new Jacobian, which is
         evaluated only when Newton fails with an old one (`bdf.reform`); without it every
         change of ``cj`` by more than 25 % evaluates a new Jacobian (IDA's rule).
+    jacobian_rate : float, optional
+        With ``jac_yp``: the contraction rate of Newton's iteration above which the kept
+        Jacobian is evaluated anew at the next step (default `bdf.JACOBIAN_SLOW_RATE`).
+    jacobian_max_age : int, optional
+        With ``jac_yp``: accepted steps after which the kept Jacobian is evaluated anew
+        (default `bdf.JACOBIAN_MAX_AGE`, CVODE's MSBJ).
     error_scale : array_like, shape (n,), optional
         Per-component factor of the error estimate; 0 excludes a component
         (e.g. Lagrange multipliers) from the error test. Default ones.
@@ -365,7 +371,8 @@ class BDF:
                  max_step=np.inf, min_step=None, max_steps=10**6, component_names=None,
                  project=None, fixed_step=False, fixed_order=False, history=None, ndf=False,
                  linear_solver=None, jitted=False, args=None, watch=None,
-                 watch_directions=None, interpreted=False, jac_yp=None):
+                 watch_directions=None, interpreted=False, jac_yp=None, jacobian_rate=None,
+                 jacobian_max_age=None):
         t0 = validate_time(t0, "t0")
         t_bound = validate_time(t_bound, "t_bound")
         if not t_bound > t0:
@@ -448,8 +455,10 @@ class BDF:
         fs[[F_T_BOUND, F_MAX_STEP, F_MIN_STEP, F_RTOL]] = t_bound, max_step, min_step, rtol
         st[[I_ORDER, I_ORDER_USED, I_NFEV, I_MAX_ORDER, I_MAX_STEPS, I_N_ACTIVE]] = (
             order, order, 1, max_order, max_steps, int(np.count_nonzero(self.es)))
-        st[bdf.I_JAC_MAX_AGE] = bdf.JACOBIAN_MAX_AGE
-        fs[bdf.F_SLOW_RATE] = bdf.JACOBIAN_SLOW_RATE
+        st[bdf.I_JAC_MAX_AGE] = (bdf.JACOBIAN_MAX_AGE if jacobian_max_age is None
+                                 else int(jacobian_max_age))
+        fs[bdf.F_SLOW_RATE] = (bdf.JACOBIAN_SLOW_RATE if jacobian_rate is None
+                               else float(jacobian_rate))
         fs[bdf.F_CJ_REFORM] = bdf.REFORM_CJ_TOL
         st[I_FIXED_STEP] = bool(fixed_step)
         st[I_FIXED_ORDER] = bool(fixed_order)

@@ -68,6 +68,29 @@ def test_keep_jacobian_conserves_energy_with_fewer_jacobians(pendulum):
     assert runs[1].info["stats"]["njev"] < runs[0].info["stats"]["njev"]
 
 
+def test_a_longer_kept_jacobian_keeps_the_energy(pendulum):
+    """The kept Jacobian renewed only at a contraction rate above 0.5 on the conservative
+    pendulum: fewer Jacobians (measured 26 against 46, for 644 steps against 361), the energy
+    drift at the tolerance level (measured 1.9e-5 J; bound 5e-5 J of m g d = 4.9 J, as
+    above), the states within 1e-5 of the default renewal's run, and the run records the
+    options. (With jacobian_max_age=400 as well this pendulum fails at h = 3e-16 s: the
+    options are for models whose Jacobian stays good, as the ICE-1 coach's.) Bad values are
+    named."""
+    s = pendulum()
+    base, longer = (fmbs.simulate(s, 2.0, rtol=1e-7, atol=1e-7, dt_out=0.01,
+                                  keep_jacobian=True, **opts)
+                    for opts in ({}, dict(jacobian_rate=0.5)))
+    E = longer.channel("system/energy")[:, 2]
+    assert np.abs(E - E[0]).max() < 5e-5
+    assert np.allclose(base.q, longer.q, rtol=0, atol=1e-5)
+    assert longer.info["stats"]["njev"] < base.info["stats"]["njev"]
+    assert (longer.info["jacobian_rate"], longer.info["jacobian_max_age"]) == (0.5, None)
+    with pytest.raises(ValueError, match="`jacobian_rate` must be a number in \\(0, 1\\)"):
+        fmbs.simulate(s, 0.1, keep_jacobian=True, jacobian_rate=1.0)
+    with pytest.raises(ValueError, match="`jacobian_max_age` must be an integer >= 1"):
+        fmbs.simulate(s, 0.1, keep_jacobian=True, jacobian_max_age=2.5)
+
+
 def test_keep_jacobian_must_be_a_bool(pendulum):
     with pytest.raises(TypeError, match="`keep_jacobian` must be True or False"):
         fmbs.simulate(pendulum(), 0.1, keep_jacobian="yes")
