@@ -24,14 +24,17 @@ loading run:
 
 | version | wall | rtf | steps | rejected | n | residual | iter. matrix | LU | rest |
 | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |
+| and Jacobian 0.5 / 400 | 8.1 s | 0.81 | 20 945 | 1 852 | 230 | 52 % | 13 % | 5 % | 23 % |
+| and NDF | 11.3 s | 1.13 | 20 696 | 1 896 | 230 | 37 % | 33 % | 10 % | 17 % |
 | moving frames, local contacts | 14.1 s | 1.41 | 28 150 | 2 962 | 230 | 40 % | 33 % | 12 % | 10 % |
 | moving track frames | 17.8 s | 1.78 | 28 208 | 2 962 | 230 | – | – | – | – |
 | driven track frames | 23.0 s | 2.3 | 25 960 | 2 575 | 438 | 19 % | 20 % | 36 % | 18 % |
 
 (n: unknowns; local contacts: the iteration matrix's colours evaluate only the contacts on
-their bodies.)
-(solves 5 % and 7 %). Kernels over 8 states of the run (the first row; the last row's at the
-centred start): residual 88 us, of which the four wheel-rail contacts about 80 % (the roll
+their bodies; NDF: ``simulate(ndf=True)``; Jacobian 0.5 / 400: ``jacobian_rate=0.5,
+jacobian_max_age=400``, ice1_coach.SIMULATION's options.)
+(solves 4–7 %). Kernels over 8 states of the run (the first rows; the last row's at the
+centred start): residual 86–88 us, of which the four wheel-rail contacts about 80 % (the roll
 table's gap searches most of it), iteration matrix 5.0 ms, dense LU 0.31 ms (1.63 ms for 438
 unknowns), solve 12 us. A wheelset's roll velocity leads the error test (docs/ice1_coach.md,
 "Speed").
