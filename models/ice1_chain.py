@@ -10,10 +10,11 @@ The run: adaptation 1 (bearings) at 300 km/h on the straight start of scenario 3
 D4.2 Table 6 (ERRI B176 low-level irregularities faded in over the first 30 m), T_END seconds,
 output every 2 ms (20 points per cycle of the 9.5 Hz bending mode, so that rainflow sees its
 peaks), the continuous law of the second contact point (``CONTACT_MODEL``). Time (a quiet
-two-core machine, an empty kernel cache, README "Set-up"): ``fmbs run`` 90 s, of which the run
-8.8 s (2587 steps, 250 rejected, with ice1_coach.ATOL_V and the moving track frames); ``fmbs
-durability`` (both conditions of the example) 20 s: 1 min 50 s against issue 16's 2-minute
-target; warm, ``fmbs run`` 13 s (the run 2.2 s) and ``fmbs durability`` 17 s. Result: worst
+two-core machine, an empty kernel cache, README "Set-up"): ``fmbs run`` 91 s, of which the run
+7.2 s (1738 steps, 80 rejected, 24 Jacobians, with ice1_coach.SIMULATION's options and the
+moving track frames); ``fmbs durability`` (both conditions of the example) 17 s: 1 min 48 s
+against issue 16's 2-minute target; warm, ``fmbs run`` 9 s (the run 1.1 s) and ``fmbs
+durability`` 11 s. Result: worst
 location node 15 y−z− (a sole-bar fibre), 7.7e-11 per km of service, life 1.3e10 km
 (multi-Hertz law: 5.2e-11 per km); the time run's damage is within 0.13 % of a run at rtol
 1e-7, atol 1e-9 (84 050 steps; with the track frames as driven bodies).
