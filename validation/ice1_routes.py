@@ -24,9 +24,9 @@ carbody) on straight track at 200 km/h over ERRI B176 low-level rails.
 The time run is cached in OUT under the key of its settings.
 
 Measured (10 s run, 8.5 s of record, the main job's contact law, ice1_chain.CONTACT_MODEL =
-"roll-continuous", and velocity tolerances, ice1_coach.ATOL_V: 15 280 steps; 14 093 and 19 s
-wall with the track frames as driven bodies; the covariance 6 s; the six hot spots are
-sole-bar and cantrail fibres at nodes 13–15):
+"roll-continuous", and integrator options, ice1_coach.SIMULATION: 11 524 steps, 9 s wall
+beside another process; 14 093 and 19 s with the track frames as driven bodies and BDF; the
+covariance 6 s; the six hot spots are sole-bar and cantrail fibres at nodes 13–15):
 
 - σ_xx RMS: time 1.09–1.18 MPa (±0.10–0.14 MPa, 1 σ of the record), covariance in the
   run's band 1.02–1.06 MPa, over all wavelengths 1 % more: the covariance is 0.89–0.95
