@@ -48,9 +48,10 @@ Measured (S1002/UIC60 1:40, linearized at y = 0; figures in result.json):
   at 360 km/h (σ = −0.31 1/s) and at 392 km/h (σ = −0.31 1/s), and the bisection finds the
   nonlinear critical speed at 406 km/h (398 and 404 stable, σ = −0.25 and −0.31; 410, 416 and
   440 km/h unstable, +0.45, +0.34, +1.07; 5.8 Hz; 86 s of wall time for the eight runs,
-  summed, beside another process on the second core, with the coach's integrator options:
-  NDF moved one run at 404 km/h to unstable, the bracket to 398–404 km/h, until the Jacobian
-  renewal of ice1_coach.SIMULATION; with the ±20 mrad table, which the multi-Hertz law of the
+  summed, beside another process on the second core, with the coach's integrator options
+  (with NDF and the default Jacobian renewal the run at 404 km/h was unstable, +1.89, and
+  the bracket 398–404 km/h: near the critical speed one run's verdict follows small changes
+  of the integration); with the ±20 mrad table, which the multi-Hertz law of the
   second point keeps: the continuous law linearizes differently at the centred wheel,
   wheelrail/roll_table.py). The paper: stable at 360, unstable at 392 km/h. The contact's
   first-order distance of the lateral table, used before, let the leading wheelset sink into the
