@@ -20,9 +20,12 @@ resolved).
 
 Measured (2 shared cores, the load average given):
 
-- 10 cars, the first 2 s, with the track frames as moving frames (no unknowns; 2300
-  unknowns in all), ice1_coach.ATOL_V (the sleepers at 1e-3 m/s), the iteration matrix's
-  colours evaluating only their contacts, load 1.1, one BLAS thread: 79.1 s wall, rtf 40,
+- 10 cars, the first 2 s, with ice1_coach.SIMULATION's final options (NDF, the kept
+  Jacobian renewed at a rate of 0.5 or after 400 steps), load 0.9, one BLAS thread: 44.4 s
+  wall, rtf 22, 6405 steps, 1656 rejected, 434 Newton failures, 629 Jacobians, 2485 LUs.
+- The same with BDF and the default renewal, the track frames as moving frames (no
+  unknowns; 2300 unknowns in all), ice1_coach.ATOL_V (the sleepers at 1e-3 m/s), the
+  iteration matrix's colours evaluating only their contacts, load 1.1: 79.1 s wall, rtf 40,
   8167 steps, 2558 rejected, 649 Newton failures, 1058 Jacobians, 4378 LUs; build 17 s,
   finalize 12 s. The figures below are of the 80 driven track-frame bodies before.
 - 10 cars, the first 2 s, with ice1_coach.ATOL_V (the sleepers and track frames at 1e-3 m/s,
