@@ -98,13 +98,9 @@ def test_keep_jacobian_must_be_a_bool(pendulum):
         fmbs.simulate(pendulum(), 0.1, ndf=1)
 
 
-def test_ndf_reaches_the_stepper_and_keeps_the_error():
-    """The 300 Hz oscillator (x0 cos ωt) at rtol 1e-6, atol 1e-9 over 6 periods with the
-    numerical differentiation formulas (Shampine & Reichelt 1997) and with plain BDF: another
-    step sequence (measured 386 against 368 steps; on the ICE-1 coach NDF takes 26 % fewer,
-    benchmarks/coach_rtf.py), a displacement error against the closed form of the same size
-    (measured 1.9e-8 against 2.9e-8 m; bound 3 times BDF's and 0.5 % of x0), and the run
-    records the choice."""
+def _stiff_oscillator():
+    """(System, ω, x0): a 1 kg mass on a 300 Hz spring on a prismatic guide, from x0 = 0.1 mm
+    at rest: x(t) = x0 cos ωt."""
     w = 2 * np.pi * 300.0
     x0 = 1e-4
     model = fmbs.Model("stiff_oscillator", gravity=(0, 0, 0))
@@ -112,7 +108,17 @@ def test_ndf_reaches_the_stepper_and_keeps_the_error():
     model.add_prismatic("guide", model.ground.add_marker("rail"), body.add_marker("slider"))
     model.add_spring_damper("spring", model.ground.add_marker("top", (0, 0, 1.0)),
                             body.marker("slider"), stiffness=w * w, free_length=1.0)
-    s = model.finalize()
+    return model.finalize(), w, x0
+
+
+def test_ndf_reaches_the_stepper_and_keeps_the_error():
+    """The 300 Hz oscillator (x0 cos ωt) at rtol 1e-6, atol 1e-9 over 6 periods with the
+    numerical differentiation formulas (Shampine & Reichelt 1997) and with plain BDF: another
+    step sequence (measured 386 against 368 steps; on the ICE-1 coach NDF takes 26 % fewer,
+    benchmarks/coach_rtf.py), a displacement error against the closed form of the same size
+    (measured 1.9e-8 against 2.9e-8 m; bound 3 times BDF's and 0.5 % of x0), and the run
+    records the choice."""
+    s, w, x0 = _stiff_oscillator()
     bdf, ndf = (fmbs.simulate(s, 0.02, rtol=1e-6, atol=1e-9, dt_out=2e-4, ndf=flag)
                 for flag in (False, True))
     err = [np.abs(r.q[:, 2] - x0 * np.cos(w * r.t)).max() for r in (bdf, ndf)]
@@ -128,14 +134,7 @@ def test_velocity_tolerance_of_a_stiff_oscillator():
     against 368) and its displacement error against the closed form grows with the looser
     test (measured 1.5e-7 m against 2.9e-8 m over 6 periods) but stays below 0.5 % of x0;
     the run records atol_v."""
-    w = 2 * np.pi * 300.0
-    x0 = 1e-4
-    model = fmbs.Model("stiff_oscillator", gravity=(0, 0, 0))
-    body = model.add_body("mass", mass=1.0, inertia=(1, 1, 1), position=(0, 0, x0))
-    model.add_prismatic("guide", model.ground.add_marker("rail"), body.add_marker("slider"))
-    model.add_spring_damper("spring", model.ground.add_marker("top", (0, 0, 1.0)),
-                            body.marker("slider"), stiffness=w * w, free_length=1.0)
-    s = model.finalize()
+    s, w, x0 = _stiff_oscillator()
     runs = [fmbs.simulate(s, 0.02, rtol=1e-6, atol=1e-9, atol_v=av, dt_out=2e-4)
             for av in (None, w * 1e-9)]
     err = [np.abs(r.q[:, 2] - x0 * np.cos(w * r.t)).max() for r in runs]
