@@ -158,9 +158,10 @@ def simulate(system, t_end, *, formulation="ggl", rtol=1e-6, atol=1e-6, atol_v=N
         coach (0.5 s at 300 km/h, rtol 1e-5, atol 1e-7): atol_v 1e-5 takes 2153 steps
         against 4724, its primary spring forces within 35 N (0.7 % of their range) of a run
         at rtol 1e-7, atol 1e-9; atol_v 1e-4 takes 1199 steps but is 427 N (8 %) off. Its
-        mapping (models/ice1_coach.py's ATOL_V: 1e-3 for the sleepers and the driven track
-        frames only) takes 2257 steps for 1 s against 5794, the primary spring forces' RMS
-        error 1.0 % of their σ against 0.8 % (docs/ice1_coach.md, "Speed").
+        mapping (models/ice1_coach.py's ATOL_V: 1e-3 for the sleepers only) takes 2561 steps
+        for 1 s (BDF) against 5794 with 1e-5 for all (the track frames then driven bodies),
+        the primary spring forces' RMS error 0.9 % of their σ against 0.8 %
+        (docs/ice1_coach.md, "Speed").
     q0, v0 : initial state (default: the consistent state assembled by finalize()).
     dt_out : output interval [s]; None stores every accepted step.
     accelerations, multipliers : include accelerations / multipliers in the error test.
