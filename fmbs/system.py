@@ -571,14 +571,19 @@ def _check_spin_axis(b):
 
 def _check_connected(model):
     used = set()
-    for j in model.joints.values():
-        used |= {j.marker_i.body.name, j.marker_j.body.name}
-    for d in model.drivers.values():
-        used |= {d.marker_i.body.name, d.marker_j.body.name}
-    for f in model.forces.values():
-        used |= {m.body.name for m in f.markers}
-    for c in model.constraints.values():
-        used |= {c.marker_i.body.name, c.marker_j.body.name}
+    elements = [("joint", j.name, (j.marker_i, j.marker_j)) for j in model.joints.values()]
+    elements += [("driver", d.name, (d.marker_i, d.marker_j)) for d in model.drivers.values()]
+    elements += [("force element", f.name, f.markers) for f in model.forces.values()]
+    elements += [("constraint", c.name, (c.marker_i, c.marker_j))
+                 for c in model.constraints.values()]
+    for kind, name, markers in elements:
+        used |= {m.body.name for m in markers}
+        if all(m.body.is_ground or m.body.is_frame for m in markers):
+            # a moving frame's motion is prescribed: such an element acts on no body
+            raise ValueError(f"{kind} '{name}' has its markers on "
+                             f"{', '.join(sorted({repr(m.body.name) for m in markers}))} "
+                             f"only (the ground and moving frames, whose motion is given): it "
+                             f"acts on no body.")
     for b in model.bodies.values():
         if b.name not in used and not b.free:
             raise ValueError(f"body '{b.name}' is connected to nothing (no joint, driver or "

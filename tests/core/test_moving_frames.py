@@ -194,3 +194,13 @@ def test_frame_errors_are_named():
         m.add_body("f", mass=1.0, inertia=(1, 1, 1))
     fr.add_marker("p")
     assert m.body("f") is fr and m._marker("f.p", "here") is fr.marker("p")
+    # an element between the ground and a frame, or a load on a frame, acts on no body
+    m.add_revolute("hinge", m.ground.add_marker("g"), fr.add_marker("q"))
+    with pytest.raises(ValueError, match="joint 'hinge' has its markers on 'f', 'ground' only"):
+        m.finalize()
+    m2 = fmbs.Model("bad2", gravity=(0, 0, 0))
+    m2.add_body("a", mass=1.0, inertia=(1, 1, 1), free=True)
+    f2 = m2.add_frame("f", x=1.0)
+    m2.add_force("push", f2.add_marker("p"), force=(1.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="force element 'push' has its markers on 'f' only"):
+        m2.finalize()
